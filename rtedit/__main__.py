@@ -1,0 +1,5 @@
+import sys
+
+from rtedit.cli import main
+
+sys.exit(main())
