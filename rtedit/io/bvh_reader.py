@@ -101,8 +101,6 @@ def _shown(token: str) -> str:
 
 
 def _decode(data: bytes, path: str) -> str:
-    if not data.strip():
-        raise BVHParseError("empty file, expected 'HIERARCHY'", path, 1, 1)
     nul = data.find(b"\x00")
     if nul >= 0:
         line = data.count(b"\n", 0, nul) + 1
@@ -198,12 +196,19 @@ def _parse_hierarchy(tokens: _Tokens):
     return Skeleton(tuple(names), np.array(parents), np.array(offsets), tuple(channels), tuple(end_sites))
 
 
-def _numbers(lines: list[str]) -> np.ndarray:
-    """All numbers of the motion lines in one C-speed pass (NaN where text is not a number)."""
-    import warnings
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)  # raised when it stops early: we check the count
-        return np.fromstring(" ".join(lines), sep=" ")
+def _numbers(lines: list[str], n_channels: int) -> np.ndarray | None:
+    """The motion lines as an array, or ``None`` when any line is not ``n_channels`` numbers.
+
+    numpy's C text parser also checks that every line has as many numbers as
+    the first; the slow path then says which line is wrong.
+    """
+    try:
+        values = np.loadtxt(lines, dtype=np.float64, comments=None, ndmin=2)
+    except ValueError:
+        return None
+    if values.shape != (len(lines), n_channels) or not np.all(np.isfinite(values)):
+        return None
+    return values
 
 
 def _motion_error(lines: list[str], first: int, n_frames: int, n_channels: int, path: str):
@@ -238,6 +243,8 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
     BVHParseError
         With the line and column of the first problem.
     """
+    if not text.strip():
+        raise BVHParseError("empty file, expected 'HIERARCHY'", path, 1, 1)
     lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     motion_line = next((i for i, ln in enumerate(lines) if ln.strip() == "MOTION"), None)
     head = lines if motion_line is None else lines[:motion_line]
@@ -278,14 +285,9 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
     if n_frames == 0:
         values = np.zeros((0, n_channels))
     else:
-        values = _numbers(body) if n_channels else np.zeros(0)
-        counts_ok = values.size == n_frames * n_channels
-        if counts_ok and n_channels:
-            # Equal totals can hide one line short and one long: check per line.
-            counts_ok = all(len(b.split()) == n_channels for b in body)
-        if not counts_ok or not np.all(np.isfinite(values)):
+        values = _numbers(body, n_channels) if n_channels else np.zeros((n_frames, 0))
+        if values is None or (n_channels == 0 and any(b.strip() for b in body)):
             _motion_error(lines, first, n_frames, n_channels, path)
-        values = values.reshape(n_frames, n_channels)
     return BVHFile(skeleton, values, frame_time, ft_tok[0])
 
 

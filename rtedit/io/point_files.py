@@ -78,7 +78,8 @@ def read_c3d(path: str) -> PointMotion:
     params = c["parameters"]["POINT"]
     fps = float(np.ravel(params["RATE"]["value"])[0])
     names = tuple(str(n).strip() for n in params["LABELS"]["value"])[: pts.shape[1]]
-    units = str(np.ravel(params["UNITS"]["value"])[0]).strip() if "UNITS" in params else "unknown"
+    unit_values = np.ravel(params["UNITS"]["value"]) if "UNITS" in params else []
+    units = str(unit_values[0]).strip() if len(unit_values) else "unknown"
     pos = np.transpose(pts[:3], (2, 1, 0))
     meta = c["data"].get("meta_points", {})
     residuals = meta.get("residuals") if isinstance(meta, dict) else None

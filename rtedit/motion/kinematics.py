@@ -13,6 +13,28 @@ from rtedit.motion.motion import Motion
 from rtedit.motion.skeleton import Skeleton
 
 
+def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions stored component-first, shape (4, n)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([aw * bw - ax * bx - ay * by - az * bz,
+                     aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw])
+
+
+def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate vectors (3, n) by quaternions (4, n), component-first."""
+    w, x, y, z = q
+    vx, vy, vz = v
+    tx = 2 * (y * vz - z * vy)
+    ty = 2 * (z * vx - x * vz)
+    tz = 2 * (x * vy - y * vx)
+    return np.array([vx + w * tx + y * tz - z * ty,
+                     vy + w * ty + z * tx - x * tz,
+                     vz + w * tz + x * ty - y * tx])
+
+
 def forward_kinematics(skeleton: Skeleton, rotations: np.ndarray,
                        translations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Global joint rotations and positions.
@@ -30,16 +52,21 @@ def forward_kinematics(skeleton: Skeleton, rotations: np.ndarray,
     """
     rotations = np.asarray(rotations, dtype=np.float64)
     translations = np.asarray(translations, dtype=np.float64)
-    g_rot = np.empty_like(rotations)
-    g_pos = np.empty(rotations.shape[:-1] + (3,))
-    parents = skeleton.parents
-    g_rot[..., 0, :] = rotations[..., 0, :]
-    g_pos[..., 0, :] = translations[..., 0, :]
-    for j in range(1, skeleton.n_joints):
-        p = parents[j]
-        g_rot[..., j, :] = quat.mul(g_rot[..., p, :], rotations[..., j, :])
-        g_pos[..., j, :] = g_pos[..., p, :] + quat.rotate(g_rot[..., p, :], translations[..., j, :])
-    return g_rot, g_pos
+    lead = rotations.shape[:-2]
+    n_joints = skeleton.n_joints
+    # Joint-major, component-major layout: every operation runs on contiguous frame vectors.
+    r = np.ascontiguousarray(np.moveaxis(rotations.reshape(-1, n_joints, 4), 0, -1))
+    t = np.ascontiguousarray(np.moveaxis(translations.reshape(-1, n_joints, 3), 0, -1))
+    g_rot = np.empty_like(r)
+    g_pos = np.empty_like(t)
+    g_rot[0] = r[0]
+    g_pos[0] = t[0]
+    for j in range(1, n_joints):
+        p = skeleton.parents[j]
+        g_pos[j] = g_pos[p] + _rotate(g_rot[p], t[j])
+        g_rot[j] = g_rot[p] if skeleton.end_sites[j] else _mul(g_rot[p], r[j])
+    return (np.moveaxis(g_rot, -1, 0).reshape(lead + (n_joints, 4)),
+            np.moveaxis(g_pos, -1, 0).reshape(lead + (n_joints, 3)))
 
 
 def positions(motion: Motion) -> np.ndarray:

@@ -102,11 +102,20 @@ def from_euler(angles_deg: np.ndarray, order: str) -> np.ndarray:
     """
     angles_deg = np.asarray(angles_deg, dtype=np.float64)
     shape = angles_deg.shape[:-1]
-    if not order:
-        return identity(shape)
-    flat = angles_deg.reshape(-1, len(order))
-    q = from_scipy(Rotation.from_euler(order.upper(), flat, degrees=True).as_quat())
-    return q.reshape(shape + (4,))
+    half = np.ascontiguousarray(np.moveaxis(angles_deg, -1, 0)) * (np.pi / 360.0)
+    cos, sin = np.cos(half), np.sin(half)
+    q = [np.ones(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape)]
+    for k, axis in enumerate(order.upper()):
+        # Intrinsic: R = R_first @ R_second @ ..., so compose left to right; q * (c + s e_axis).
+        c, s = cos[k], sin[k]
+        w, x, y, z = q
+        if axis == "X":
+            q = [w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s]
+        elif axis == "Y":
+            q = [w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s]
+        else:
+            q = [w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s]
+    return np.stack(q, axis=-1)
 
 
 def to_euler(q: np.ndarray, order: str) -> np.ndarray:
@@ -185,8 +194,9 @@ def make_continuous(q: np.ndarray, reference: np.ndarray | None = None) -> np.nd
 
 def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Geodesic angle in radians between rotations ``a`` and ``b``."""
-    d = np.abs(np.sum(normalize(a) * normalize(b), axis=-1))
-    return 2.0 * np.arccos(np.clip(d, -1.0, 1.0))
+    rel = mul(conjugate(normalize(a)), normalize(b))
+    # atan2 keeps full precision for tiny angles, where arccos(w) loses half the digits.
+    return 2.0 * np.arctan2(np.linalg.norm(rel[..., 1:], axis=-1), np.abs(rel[..., 0]))
 
 
 def between_vectors(a: np.ndarray, b: np.ndarray) -> np.ndarray:

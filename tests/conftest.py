@@ -1,0 +1,43 @@
+"""Shared fixtures: the real motion-capture clips and helpers.
+
+Tests that need ``../shared/data`` skip with a reason when it is absent, and
+fail instead when the environment variable ``CI`` is set.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SHARED_DATA = Path(os.environ.get("RTEDIT_SHARED_DATA", REPO.parent / "shared" / "data"))
+MOCAP = SHARED_DATA / "mocap"
+
+
+def require(condition: bool, reason: str) -> None:
+    """Skip when ``condition`` is false; under CI, fail instead."""
+    if condition:
+        return
+    if os.environ.get("CI"):
+        pytest.fail(f"required in CI: {reason}")
+    pytest.skip(reason)
+
+
+@pytest.fixture(scope="session")
+def mocap() -> Path:
+    """The folder of real clips (``cmu/``, ``xia/``)."""
+    require(MOCAP.is_dir(), f"real motion capture not found at {MOCAP} (set RTEDIT_SHARED_DATA)")
+    return MOCAP
+
+
+def clip_path(mocap: Path, name: str) -> Path:
+    path = mocap / name
+    require(path.is_file(), f"clip {name} not found in {mocap}")
+    return path
+
+
+ALL_CLIPS = ["cmu/35_01.bvh", "cmu/35_17.bvh", "cmu/09_01.bvh", "cmu/139_33_first600.bvh",
+             "xia/neutral_01_000.bvh", "xia/strutting_01_000.bvh", "xia/angry_13_000.bvh",
+             "xia/depressed_13_000.bvh", "xia/neutral_16_000.bvh"]

@@ -1,0 +1,72 @@
+"""The command line: real files, one-line errors, exit codes, outputs never over inputs."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import clip_path
+from rtedit.cli import main
+
+TINY = Path(__file__).parent / "data" / "tiny.bvh"
+
+
+def run(*args, cwd=None):
+    env = dict(os.environ)
+    return subprocess.run([sys.executable, "-m", "rtedit", *args], capture_output=True, text=True, cwd=cwd, env=env)
+
+
+def test_demo_writes_three_loadable_clips_and_prints_figures(tmp_path):
+    r = run("demo", "--out", str(tmp_path / "d"))
+    assert r.returncode == 0, r.stderr
+    for style in ("walk", "run", "sneak"):
+        assert style in r.stdout
+        info = run("info", "--json", str(tmp_path / "d" / f"{style}.bvh"))
+        assert json.loads(info.stdout)["joints"] == 31
+    again = run("demo", "--out", str(tmp_path / "d"))
+    assert again.returncode == 1 and again.stderr.count("\n") == 1 and "--force" in again.stderr
+    assert run("demo", "--out", str(tmp_path / "d"), "--force").returncode == 0
+
+
+def test_demo_json(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["style"] for r in rows] == ["walk", "run", "sneak"]
+    assert rows[1]["flight_share"] > 0 and rows[2]["trunk_lean_deg"] > rows[0]["trunk_lean_deg"] + 15
+
+
+def test_info_on_real_clip_flags_the_reference_pose(mocap, capsys):
+    assert main(["info", "--json", str(clip_path(mocap, "cmu/35_01.bvh"))]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert (info["frames"], info["fps"], info["joints"], info["channels"]) == (359, 120.0, 31, 96)
+    assert any("reference pose" in p for p in info["problems"])
+
+
+@pytest.mark.parametrize("text,where", [
+    ("HIERARCHY\nROOT Hips\n{\n\tOFSET 0 0 0\n", ":4:2: expected 'OFFSET'"),
+    ("", ":1:1: empty file"),
+])
+def test_broken_file_is_one_line_and_exit_1(tmp_path, text, where):
+    path = tmp_path / "broken.bvh"
+    path.write_text(text)
+    r = run("info", str(path))
+    assert r.returncode == 1
+    assert r.stderr.startswith(f"rtedit: error: {path}{where}")
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+
+
+def test_usage_errors_exit_2():
+    r = run("info")
+    assert r.returncode == 2 and r.stderr.startswith("rtedit: error:") and r.stderr.count("\n") == 1
+    r = run("frobnicate")
+    assert r.returncode == 2 and "invalid choice" in r.stderr
+
+
+def test_progress_is_not_printed_when_stderr_is_not_a_terminal(tmp_path):
+    r = run("demo", "--out", str(tmp_path))
+    assert r.stderr == ""
