@@ -112,14 +112,24 @@ class Motion:
         if abs(fps - self.fps) < 1e-9 * self.fps:
             return self
         n = max(1, int(round(self.duration * fps)) + 1)
-        src = np.arange(n) * (self.fps / fps)
-        src = np.minimum(src, self.n_frames - 1)
+        return self.sample(np.arange(n) * (self.fps / fps)).replace(fps=fps)
+
+    def sample(self, frames: np.ndarray) -> "Motion":
+        """The motion at fractional frame numbers (a time warp), same frame rate.
+
+        Parameters
+        ----------
+        frames : ndarray of shape (n,)
+            Frame numbers, clipped to ``[0, n_frames - 1]``; rotations are
+            interpolated by slerp, translations linearly.
+        """
+        src = np.clip(np.asarray(frames, dtype=np.float64), 0, self.n_frames - 1)
         i0 = np.floor(src).astype(int)
         i1 = np.minimum(i0 + 1, self.n_frames - 1)
         a = (src - i0)[:, None]
-        rot = quat.slerp(self.rotations[i0], self.rotations[i1], np.broadcast_to(a, (n, self.skeleton.n_joints)))
+        rot = quat.slerp(self.rotations[i0], self.rotations[i1], np.broadcast_to(a, (src.size, self.skeleton.n_joints)))
         tr = self.translations[i0] * (1 - a[..., None]) + self.translations[i1] * a[..., None]
-        return Motion(self.skeleton, rot, tr, fps)
+        return Motion(self.skeleton, rot, tr, self.fps)
 
 
 def concatenate(motions: list[Motion]) -> Motion:

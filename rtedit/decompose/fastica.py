@@ -1,0 +1,125 @@
+"""PCA whitening and symmetric FastICA on a frames x dims matrix.
+
+Whitening picks the cheaper eigenproblem: the dims x dims covariance when
+dims <= frames, the frames x frames Gram matrix when dims far exceed frames
+(particles, dense face markers). FastICA is the parallel (symmetric)
+algorithm with the logcosh contrast, as in Hyvarinen's FastICA and
+scikit-learn, run on the small whitened matrix.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Whitening:
+    """Result of :func:`whiten`.
+
+    Attributes
+    ----------
+    mean : ndarray of shape (n_dims,)
+    scores : ndarray of shape (n_frames, k)
+        Whitened principal scores (unit variance, uncorrelated).
+    dewhiten : ndarray of shape (n_dims, k)
+        ``X - mean ~ scores @ dewhiten.T`` (principal directions times
+        their standard deviations: the paper's ``P`` up to scaling).
+    variances : ndarray of shape (min(n_frames, n_dims),)
+        Every principal variance, largest first.
+    """
+
+    mean: np.ndarray
+    scores: np.ndarray
+    dewhiten: np.ndarray
+    variances: np.ndarray
+
+
+def principal_variances(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigen-decomposition of the centred data by the cheaper route.
+
+    Returns
+    -------
+    mean : ndarray of shape (n_dims,)
+    variances : ndarray of shape (r,)
+        Principal variances, largest first (``r = min(n_frames, n_dims)``).
+    basis : ndarray
+        Eigenvectors: of the Gram matrix, shape (n_frames, r), when
+        ``n_dims > n_frames``; else of the covariance, shape (n_dims, r).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    n, d = x.shape
+    mean = x.mean(axis=0)
+    xc = x - mean
+    if d > n:
+        lam, vec = np.linalg.eigh(xc @ xc.T)
+    else:
+        lam, vec = np.linalg.eigh(xc.T @ xc)
+    order = np.argsort(lam)[::-1]
+    return mean, np.maximum(lam[order], 0.0) / n, vec[:, order]
+
+
+def whiten(x: np.ndarray, k: int) -> Whitening:
+    """Centre ``x`` and whiten its ``k`` leading principal components.
+
+    Parameters
+    ----------
+    x : ndarray of shape (n_frames, n_dims)
+    k : int
+    """
+    x = np.asarray(x, dtype=np.float64)
+    n, d = x.shape
+    mean, variances, basis = principal_variances(x)
+    lam = variances[:k]
+    if np.any(lam <= 1e-12 * max(variances[0], 1e-300)):
+        raise ValueError(f"the data hold fewer than {k} independent directions of variance")
+    xc = x - mean
+    if d > n:
+        scores = basis[:, :k] * np.sqrt(n)
+        dewhiten = xc.T @ scores / n
+    else:
+        directions = basis[:, :k]
+        scores = xc @ directions / np.sqrt(lam)
+        dewhiten = directions * np.sqrt(lam)
+    return Whitening(mean, scores, dewhiten, variances)
+
+
+def _symmetric_decorrelation(w: np.ndarray) -> np.ndarray:
+    s, u = np.linalg.eigh(w @ w.T)
+    s = np.maximum(s, np.finfo(w.dtype).tiny)
+    return (u * (1.0 / np.sqrt(s))) @ u.T @ w
+
+
+def fastica(z: np.ndarray, *, seed: int, max_iter: int = 200, tol: float = 1e-4,
+            w_init: np.ndarray | None = None) -> tuple[np.ndarray, int, bool]:
+    """Unmixing rotation of whitened data by symmetric FastICA (logcosh).
+
+    Parameters
+    ----------
+    z : ndarray of shape (n_frames, k)
+        Whitened data.
+    seed : int
+        Seeds the random initial rotation.
+
+    Returns
+    -------
+    w : ndarray of shape (k, k)
+        Orthogonal unmixing matrix: sources are ``z @ w.T``.
+    n_iter : int
+    converged : bool
+    """
+    n, k = z.shape
+    zt = np.ascontiguousarray(z.T)
+    if w_init is None:
+        w_init = np.random.default_rng(seed).normal(size=(k, k))
+    w = _symmetric_decorrelation(np.asarray(w_init, dtype=np.float64))
+    for it in range(1, max_iter + 1):
+        g = np.tanh(w @ zt)
+        g_prime = (1.0 - g * g).mean(axis=1)
+        w_new = _symmetric_decorrelation(g @ z / n - g_prime[:, None] * w)
+        change = np.max(np.abs(np.abs(np.einsum("ij,ij->i", w_new, w)) - 1.0))
+        w = w_new
+        if change < tol:
+            return w, it, True
+    return w, max_iter, False

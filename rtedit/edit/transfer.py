@@ -1,0 +1,209 @@
+"""Style transfer, the paper's Section 6: join, decompose, pick the style component(s),
+split, align by DTW, replace, post-process.
+
+``x'(t) = x_a(t) + P A (u_s^b(w(t)) - u_s^a(t)) e_s`` inside the chosen frame
+range (cross-faded at its ends), scaled by ``amount`` (the interpolation
+continuum's lambda: 0 gives the base, 1 the stylised motion); the base's
+PCA residual is kept unless ``pure``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from rtedit.analysis.scores import auto_components, style_scores
+from rtedit.decompose.ica import MotionICA
+from rtedit.decompose.prepare import join
+from rtedit.edit.align import DEFAULT_DOF, dof_signal, sample_rows, warp
+from rtedit.edit.operations import EditError, window
+from rtedit.edit.postprocess import Finished, PostOptions, finish, to_file_frame
+from rtedit.motion import facing as facing_mod
+from rtedit.motion import representations
+from rtedit.motion.kinematics import knee_flexion, positions, trunk_lean
+from rtedit.motion.motion import Motion
+
+
+@dataclass(frozen=True)
+class TransferSpec:
+    """Everything that decides a transfer once the decomposition is made (JSON-ready).
+
+    Attributes
+    ----------
+    components : "auto" or tuple of int
+        0-based style components; ``auto`` takes the best style score and
+        every component within 60 % of it.
+    align_dof : str
+        ``JOINT:CHANNEL`` the time warp is computed on.
+    timing : {"base", "style"}
+        Whose timing the result keeps.
+    frames : (start, stop) or None
+        Frames of the base file (``timing="base"``) or of the style clip
+        (``timing="style"``) the transfer holds in; default all.
+    amount : float
+        Lambda of the interpolation continuum.
+    fade : float
+        Cross-fade at the range's ends, seconds.
+    band : int or None
+        DTW window half-width in frames.
+    pure : bool
+        The paper's pure reconstruction instead of keeping the residual.
+    post : PostOptions
+    """
+
+    components: object = "auto"
+    align_dof: str = DEFAULT_DOF
+    timing: str = "base"
+    frames: tuple | None = None
+    amount: float = 1.0
+    fade: float = 0.2
+    band: int | None = None
+    pure: bool = False
+    post: PostOptions = field(default_factory=PostOptions)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["components"] = self.components if self.components == "auto" else list(self.components)
+        d["frames"] = None if self.frames is None else list(self.frames)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TransferSpec":
+        d = dict(d)
+        post = PostOptions(**d.pop("post", {}))
+        if d.get("components") not in (None, "auto"):
+            d["components"] = tuple(int(c) for c in d["components"])
+        if d.get("frames") is not None:
+            d["frames"] = tuple(d["frames"])
+        return cls(post=post, **d)
+
+
+@dataclass(frozen=True, eq=False)
+class TransferResult:
+    """The stylised motion and everything measured on the way."""
+
+    motion: Motion
+    model: MotionICA
+    components: tuple
+    scores: np.ndarray
+    finished: Finished
+    warp: np.ndarray
+    figures: dict
+
+    def summary(self) -> dict:
+        """JSON-ready figures (components 1-based, as the CLI prints them)."""
+        return {"components": [c + 1 for c in self.components],
+                "style_scores": [float(s) for s in self.scores],
+                "explained_variance": [float(v) for v in self.model.explained_variance_],
+                "converged": self.model.converged_, "n_iter": self.model.n_iter_,
+                **self.finished.report, **self.figures}
+
+
+def pick_components(components, scores: np.ndarray) -> tuple:
+    """Resolve ``auto`` and check indices."""
+    if components in (None, "auto"):
+        return auto_components(scores)
+    comps = tuple(int(c) for c in components)
+    bad = [c + 1 for c in comps if not 0 <= c < scores.size]
+    if bad:
+        raise EditError(f"component {bad[0]} does not exist (there are {scores.size})")
+    return comps
+
+
+def _positions_of(rep_name: str, x: np.ndarray, reference: Motion) -> np.ndarray:
+    if rep_name == "points":
+        return representations.Points().global_positions(x, reference)
+    return positions(representations.get(rep_name).decode(x, reference))
+
+
+def posture(motion_or_points, skeleton=None) -> dict:
+    """Mean trunk lean and knee flexion in degrees."""
+    if isinstance(motion_or_points, Motion):
+        skeleton, p = motion_or_points.skeleton, positions(motion_or_points)
+    else:
+        p = motion_or_points
+    return {"trunk_lean": float(trunk_lean(skeleton, p).mean()), "knee_flexion": float(knee_flexion(skeleton, p).mean())}
+
+
+def stylise(model: MotionICA, spec: TransferSpec) -> TransferResult:
+    """Transfer from the second joined clip onto the first of a fitted joined model."""
+    fd = model.data_
+    if len(fd.clips) < 2:
+        raise EditError("style transfer needs a model of two joined motions")
+    clip_a, clip_b = fd.clips[0], fd.clips[1]
+    (a0, a1), (b0, b1) = fd.frame_ranges[0], fd.frame_ranges[1]
+    scores = style_scores(model.sources_, fd.frame_ranges)
+    comps = list(pick_components(spec.components, scores))
+    if spec.timing not in ("base", "style"):
+        raise EditError(f"timing must be 'base' or 'style', not {spec.timing!r}")
+    b_at_a, a_at_b = warp(dof_signal(clip_a.motion, spec.align_dof), dof_signal(clip_b.motion, spec.align_dof),
+                          spec.band)
+    u, x, mix = model.sources_, fd.x, model.mixing_
+    ua, ub, xa = u[a0:a1], u[b0:b1], x[a0:a1]
+    fade = int(round(spec.fade * fd.fps))
+    if spec.timing == "base":
+        reference, turned_by, offset = clip_a.motion, clip_a.turned_by, clip_a.start
+        style_part = sample_rows(ub[:, comps], b_at_a)
+        warp_map = b_at_a
+    else:
+        reference = clip_a.motion.sample(a_at_b)
+        turned_by = np.interp(a_at_b, np.arange(clip_a.turned_by.size), clip_a.turned_by)
+        ua, xa = sample_rows(ua, a_at_b), sample_rows(xa, a_at_b)
+        style_part, offset, warp_map = ub[:, comps], clip_b.start, a_at_b
+    n = ua.shape[0]
+    frames = None
+    if spec.frames is not None:
+        s, e = spec.frames[0] - offset, spec.frames[1] - offset
+        frames = (max(0, s), min(n, e))
+        if frames[0] >= frames[1]:
+            raise EditError(f"frame range {spec.frames[0]}:{spec.frames[1]} holds no frame of the "
+                            f"{'base' if spec.timing == 'base' else 'style'} motion")
+    w = spec.amount * window(n, frames, fade)
+    u_new = ua.copy()
+    u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])
+    x_new = model.inverse_transform(u_new) if spec.pure else xa + (u_new - ua) @ mix.T
+    points = _positions_of(fd.representation, x_new, reference)
+    fin = finish(points, reference, spec.post)
+    if spec.timing == "base":
+        out = to_file_frame(fin.motion, clip_a)
+    else:
+        out = facing_mod.turn(fin.motion, -turned_by, pivot=reference.root_positions[0]).replace(
+            skeleton=clip_a.original.skeleton)
+    sk = reference.skeleton
+    figures = {"base": posture(positions(clip_a.motion), sk), "style": posture(positions(clip_b.motion), sk),
+               "result": posture(fin.points, sk)}
+    for key in ("trunk_lean", "knee_flexion"):
+        gap = figures["style"][key] - figures["base"][key]
+        figures.setdefault("moved_share", {})[key] = (
+            float((figures["result"][key] - figures["base"][key]) / gap) if abs(gap) > 1e-9 else 0.0)
+    return TransferResult(out, model, tuple(comps), scores, fin, warp_map, figures)
+
+
+def transfer(base: Motion, style: Motion, *, k: int = 5, seed: int = 0, spec: TransferSpec = TransferSpec(),
+             representation: str = "points", style_frames: tuple | None = None, facing: str = "auto",
+             names: tuple = ("base", "style")) -> TransferResult:
+    """The whole pipeline: join ``base`` and ``style``, decompose into ``k``, stylise."""
+    fd = join([base, style], representation=representation, ranges=[None, style_frames], facing=facing,
+              names=names)
+    model = MotionICA(k, representation=representation, random_state=seed).fit(fd)
+    return stylise(model, spec)
+
+
+def interpolate(a: Motion, b: Motion, lam: float) -> Motion:
+    """The continuum between two motions of one skeleton and frame count (7.2.4).
+
+    Joint rotations by slerp, translations linearly; ``lam = 0`` gives ``a``
+    and ``lam = 1`` gives ``b`` exactly.
+    """
+    from rtedit.motion import quaternion as quat
+    if a.n_frames != b.n_frames or a.skeleton.same_topology(b.skeleton) is not None:
+        raise EditError("interpolation needs two motions of the same skeleton and frame count")
+    if lam == 0:
+        return a
+    if lam == 1:
+        return b
+    t = np.full(a.rotations.shape[:2], float(lam))
+    rot = quat.slerp(a.rotations, b.rotations, t)
+    tr = (1 - lam) * a.translations + lam * b.translations
+    return a.replace(rotations=rot, translations=tr)

@@ -1,0 +1,65 @@
+"""Foot contacts and foot slide."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.motion.kinematics import height
+from rtedit.motion.skeleton import Skeleton
+
+SIDES = ("Left", "Right")
+ASSUMED_BODY_HEIGHT_M = 1.7  # to state slide in cm for files whose unit is unknown
+
+
+def foot_contacts(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
+                  height_tol: float = 0.02, speed_tol: float = 0.15) -> dict[str, np.ndarray]:
+    """Frames where each foot is planted, by ankle height and speed.
+
+    A foot is in contact when its ankle is within ``height_tol`` of body
+    height above its lowest point in the clip and moves slower than
+    ``speed_tol`` body heights per second.
+
+    Returns
+    -------
+    dict of {"Left", "Right"} to ndarray of shape (n_frames,) of bool
+    """
+    h = height(skeleton)
+    out = {}
+    for side in SIDES:
+        a = skeleton.index(f"{side}Foot")
+        p = global_positions[:, a]
+        v = np.zeros(p.shape[0])
+        if p.shape[0] > 1:
+            v[1:] = np.linalg.norm(np.diff(p, axis=0), axis=-1) * fps
+            v[0] = v[1]
+        out[side] = (p[:, 1] - p[:, 1].min() < height_tol * h) & (v < speed_tol * h)
+    return out
+
+
+def leg_length(skeleton: Skeleton) -> float:
+    """Thigh plus shank length of the left leg."""
+    return float(sum(np.linalg.norm(skeleton.offsets[skeleton.index(f"Left{p}")]) for p in ("Leg", "Foot")))
+
+
+def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
+               contacts: dict[str, np.ndarray]) -> dict:
+    """Horizontal travel of the feet while in contact.
+
+    Returns
+    -------
+    dict
+        ``units_per_s`` (file units per second of contact), ``cm_per_s``
+        (assuming a body 1.7 m tall), ``leg_per_s`` (leg lengths per second).
+    """
+    travel, time = 0.0, 0.0
+    for side in SIDES:
+        a = skeleton.index(f"{side}Foot")
+        c = contacts[side]
+        both = c[1:] & c[:-1]
+        step = np.linalg.norm(np.diff(global_positions[:, a][:, [0, 2]], axis=0), axis=-1)
+        travel += float(step[both].sum())
+        time += float(both.sum()) / fps
+    per_s = travel / time if time > 0 else 0.0
+    metres_per_unit = ASSUMED_BODY_HEIGHT_M / height(skeleton)
+    return {"units_per_s": per_s, "cm_per_s": 100.0 * per_s * metres_per_unit,
+            "leg_per_s": per_s / leg_length(skeleton), "contact_s": time}
