@@ -70,4 +70,9 @@ def run_demo(args) -> int:
     return 0
 
 
-REGISTRY = [add_info, add_demo]
+def _method_commands():
+    from rtedit.cli import method_commands
+    return method_commands.REGISTRY
+
+
+REGISTRY = [add_info, add_demo, *_method_commands()]

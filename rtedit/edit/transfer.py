@@ -126,20 +126,28 @@ def posture(motion_or_points, skeleton=None) -> dict:
     return {"trunk_lean": float(trunk_lean(skeleton, p).mean()), "knee_flexion": float(knee_flexion(skeleton, p).mean())}
 
 
-def stylise(model: MotionICA, spec: TransferSpec) -> TransferResult:
-    """Transfer from the second joined clip onto the first of a fitted joined model."""
+def stylise(model: MotionICA, spec: TransferSpec, edited=None) -> TransferResult:
+    """Transfer from the second joined clip onto the first of a fitted joined model.
+
+    Parameters
+    ----------
+    edited : EditResult, optional
+        Sources and features after an edit stack; default the model's own.
+    """
     fd = model.data_
     if len(fd.clips) < 2:
         raise EditError("style transfer needs a model of two joined motions")
     clip_a, clip_b = fd.clips[0], fd.clips[1]
     (a0, a1), (b0, b1) = fd.frame_ranges[0], fd.frame_ranges[1]
-    scores = style_scores(model.sources_, fd.frame_ranges)
+    u = model.sources_ if edited is None else edited.sources
+    x = fd.x if edited is None else edited.x
+    scores = style_scores(u, fd.frame_ranges)
     comps = list(pick_components(spec.components, scores))
     if spec.timing not in ("base", "style"):
         raise EditError(f"timing must be 'base' or 'style', not {spec.timing!r}")
     b_at_a, a_at_b = warp(dof_signal(clip_a.motion, spec.align_dof), dof_signal(clip_b.motion, spec.align_dof),
                           spec.band)
-    u, x, mix = model.sources_, fd.x, model.mixing_
+    mix = model.mixing_
     ua, ub, xa = u[a0:a1], u[b0:b1], x[a0:a1]
     fade = int(round(spec.fade * fd.fps))
     if spec.timing == "base":

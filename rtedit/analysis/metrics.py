@@ -1,0 +1,176 @@
+"""The paper's numeric interpretation of components (4.3) and its comparison of
+representations (4.2).
+
+- ``d_emotion`` per component over pairs of motions after DTW alignment.
+- ``d_region`` (Eq. 4) between reconstructions from two component subsets,
+  and the influence of each component on a region (Eq. 5).
+- A table of reconstruction error, bone-length drift and jerk of the
+  component motions for points, quaternions, Euler angles and expmap.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.analysis.scores import auto_components, spread_ratios, style_scores
+
+SKELETON_REGIONS = {
+    "legs": ("HipJoint", "UpLeg", "Leg", "Foot", "ToeBase"),
+    "arms": ("Shoulder", "Arm", "ForeArm", "Hand", "Finger", "Thumb", "Index"),
+    "spine and head": ("LowerBack", "Spine", "Neck", "Head"),
+}
+
+
+def regions_of(data) -> dict[str, np.ndarray]:
+    """Point indices (rows of the position array) of each region.
+
+    Skeletons: legs, arms, spine and head (joint name groups, End Sites
+    excluded). Markers: the file's own regions.
+    """
+    if data.representation == "markers":
+        return {k: np.array(v) for k, v in data.reference.regions.items()}
+    sk = data.reference.skeleton
+    body = sk.body_joints
+    out = {}
+    for region, parts in SKELETON_REGIONS.items():
+        idx = [k for k, j in enumerate(body) if any(p in sk.names[j] for p in parts)]
+        out[region] = np.array(idx)
+    return out
+
+
+def _region_points(model, x: np.ndarray) -> np.ndarray:
+    """Positions per frame and body point (End Sites excluded), shape (n_frames, n_points, 3)."""
+    fd = model.data_
+    if fd.representation in ("points", "markers"):
+        return x.reshape(x.shape[0], -1, 3)
+    from rtedit.motion.kinematics import positions
+    return positions(fd.decode(x))[:, fd.reference.skeleton.body_joints]
+
+
+def d_region(xa: np.ndarray, xb: np.ndarray, points: np.ndarray) -> float:
+    """Eq. 4: RMS over frames and region points of the distance between two reconstructions.
+
+    Parameters
+    ----------
+    xa, xb : ndarray of shape (n_frames, n_points, 3)
+    points : ndarray of int
+    """
+    diff = xa[:, points] - xb[:, points]
+    return float(np.sqrt(np.mean(np.sum(diff ** 2, axis=-1))))
+
+
+def subset_reconstruction(model, subset) -> np.ndarray:
+    """``E{x} + P A u`` over a subset of components (the paper's x_A), shape (n_frames, n_dims)."""
+    subset = list(subset)
+    if not subset:
+        return np.broadcast_to(model.mean_, model.sources_.shape[:1] + model.mean_.shape).copy()
+    return model.component_matrix(subset)
+
+
+def region_influence(model, points: np.ndarray, emotion: tuple = ()) -> np.ndarray:
+    """Eq. 5: ``d(x_{E+{i}}, x_all) - d(x_E, x_all)`` for every component ``i``.
+
+    Returns
+    -------
+    ndarray of shape (k,)
+    """
+    k = model.n_components_
+    x_all = _region_points(model, model.reconstruction())
+    base = d_region(_region_points(model, subset_reconstruction(model, emotion)), x_all, points)
+    out = np.zeros(k)
+    for i in range(k):
+        subset = sorted(set(emotion) | {i})
+        out[i] = d_region(_region_points(model, subset_reconstruction(model, subset)), x_all, points) - base
+    return out
+
+
+def d_emotion(model, pairs: list[tuple[int, int]]) -> np.ndarray:
+    """RMS difference per component between paired clips after DTW alignment (4.3.1).
+
+    Parameters
+    ----------
+    pairs : list of (clip index, clip index)
+        Pairs of joined clips with the same content and different style.
+        Each pair is aligned by multivariate DTW on its sources.
+
+    Returns
+    -------
+    ndarray of shape (k,)
+    """
+    from dtaidistance import dtw_ndim
+    u = model.sources_
+    total = np.zeros(model.n_components_)
+    count = 0
+    for a, b in pairs:
+        (a0, a1), (b0, b1) = model.data_.frame_ranges[a], model.data_.frame_ranges[b]
+        ua, ub = np.ascontiguousarray(u[a0:a1]), np.ascontiguousarray(u[b0:b1])
+        band = max(abs(ua.shape[0] - ub.shape[0]), int(0.1 * max(ua.shape[0], ub.shape[0]))) + 1
+        path = np.array(dtw_ndim.warping_path(ua, ub, window=band, use_c=True))
+        total += np.sum((ua[path[:, 0]] - ub[path[:, 1]]) ** 2, axis=0)
+        count += path.shape[0]
+    return np.sqrt(total / max(count, 1))
+
+
+def component_table(model) -> list[dict]:
+    """Per component: explained variance, style score, spread ratio, d_emotion, region influence.
+
+    Style columns need two joined clips; region influence uses the ``auto``
+    style components as the emotion subset ``E``.
+    """
+    fd = model.data_
+    k = model.n_components_
+    rows = [{"component": i + 1, "explained_variance": float(model.explained_variance_[i])} for i in range(k)]
+    emotion: tuple = ()
+    if len(fd.frame_ranges) >= 2:
+        scores = style_scores(model.sources_, fd.frame_ranges)
+        spread = spread_ratios(model.sources_, fd.frame_ranges)
+        pairs = [(i, i + 1) for i in range(0, len(fd.frame_ranges) - 1, 2)]
+        emo = d_emotion(model, pairs)
+        emotion = auto_components(scores)
+        for i in range(k):
+            rows[i].update(style_score=float(scores[i]), spread_ratio=float(spread[i]), d_emotion=float(emo[i]),
+                           style=i in emotion)
+    if fd.representation != "raw":
+        for region, pts in regions_of(fd).items():
+            if len(pts):
+                infl = region_influence(model, pts, tuple(e for e in emotion))
+                for i in range(k):
+                    rows[i][f"d_region[{region}]"] = float(infl[i])
+    return rows
+
+
+def representation_table(motions, k: int = 5, seed: int = 0) -> list[dict]:
+    """The paper's 4.2 comparison on given clips: one row per representation.
+
+    Columns: ``reconstruction_error`` (mean joint distance of the pure
+    reconstruction from the prepared clips, share of body height),
+    ``bone_length_drift`` (mean relative std of bone lengths over the
+    component motions), ``jerk`` (mean third derivative of joint positions
+    of the component motions, body heights per s^3).
+    """
+    from rtedit.decompose.ica import MotionICA
+    from rtedit.decompose.prepare import join
+    from rtedit.motion.kinematics import bone_lengths, height, positions
+    rows = []
+    for name in ("points", "quaternions", "euler", "expmap"):
+        fd = join(list(motions), representation=name)
+        model = MotionICA(k, representation=name, random_state=seed).fit(fd)
+        ref = fd.reference
+        sk = ref.skeleton
+        h = height(sk)
+        truth = positions(ref)
+        recon = fd.positions(model.reconstruction())
+        err = float(np.mean(np.linalg.norm(recon - truth, axis=-1)) / h)
+        rest = np.linalg.norm(sk.offsets, axis=-1)
+        ok = rest > 1e-9
+        drift, jerk = [], []
+        for i in range(k):
+            p = fd.positions(model.component_matrix([i]))
+            lengths = bone_lengths(sk, p)[:, ok]
+            drift.append(np.mean(lengths.std(axis=0) / rest[ok]))
+            d3 = np.diff(p, n=3, axis=0) * ref.fps ** 3
+            jerk.append(np.mean(np.linalg.norm(d3, axis=-1)) / h)
+        rows.append({"representation": name, "reconstruction_error": err,
+                     "bone_length_drift": float(np.mean(drift)), "jerk": float(np.mean(jerk)),
+                     "explained_variance": float(model.explained_variance_.sum())})
+    return rows

@@ -1,0 +1,37 @@
+"""From an edited feature matrix to the motion a user exports."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.edit.postprocess import PostOptions, finish, to_file_frame
+from rtedit.motion import representations
+from rtedit.motion.kinematics import positions
+from rtedit.motion.point_motion import PointMotion
+
+EDIT_POST = PostOptions(filter=False, bone_lengths=True, foot_ik=False)
+
+
+def clip_result(model, x: np.ndarray, clip: int = 0, post: PostOptions = EDIT_POST):
+    """The edited rows of one joined clip as a Motion (file frame) or PointMotion.
+
+    Parameters
+    ----------
+    x : ndarray of shape (n_frames, n_dims)
+        The edited feature matrix of the whole model.
+    """
+    fd = model.data_
+    start, stop = fd.frame_ranges[clip]
+    rows = x[start:stop]
+    if fd.representation == "markers":
+        ref = fd.reference
+        return PointMotion(rows.reshape(rows.shape[0], -1, 3), ref.fps, ref.names, ref.regions, ref.units, ref.kind)
+    if fd.representation == "raw":
+        return rows
+    prepared = fd.clips[clip]
+    reference = prepared.motion
+    if fd.representation == "points":
+        points = representations.Points().global_positions(rows, reference)
+    else:
+        points = positions(representations.get(fd.representation).decode(rows, reference))
+    return to_file_frame(finish(points, reference, post).motion, prepared)
