@@ -16,6 +16,7 @@ import numpy as np
 
 from rtedit.motion import facing as facing_mod
 from rtedit.motion.contacts import SIDES, foot_contacts, foot_slide
+from rtedit.motion.filtering import lowpass
 from rtedit.motion.kinematics import bone_lengths, positions, restore_bone_lengths
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion.points_inverse import rotations_from_positions
@@ -41,20 +42,6 @@ class PostOptions:
     cutoff: float = 6.0
     bone_lengths: bool = True
     foot_ik: bool = False
-
-
-def lowpass(x: np.ndarray, fps: float, cutoff: float) -> np.ndarray:
-    """Zero-phase 4th-order Butterworth low-pass along axis 0.
-
-    Clips too short for ``filtfilt``'s padding are returned unchanged.
-    """
-    from scipy.signal import butter, sosfiltfilt
-    if cutoff <= 0 or cutoff >= fps / 2:
-        return x
-    sos = butter(4, cutoff, btype="low", fs=fps, output="sos")
-    if x.shape[0] <= 3 * (2 * sos.shape[0] + 1):
-        return x
-    return sosfiltfilt(sos, x, axis=0)
 
 
 def _two_bone(hip, knee, ankle, target, l1, l2):
@@ -86,7 +73,6 @@ def pin_feet(skeleton, points: np.ndarray, contacts: dict[str, np.ndarray], fps:
     -------
     ndarray of the same shape
     """
-    from scipy.ndimage import distance_transform_edt
     out = points.copy()
     ramp = max(1, int(round(blend_s * fps)))
     for side in SIDES:
@@ -101,7 +87,10 @@ def pin_feet(skeleton, points: np.ndarray, contacts: dict[str, np.ndarray], fps:
             # Outside the contact, ramp from the pinned position back to the free foot.
             target[max(0, s - ramp):s] = target[s]
             target[e:e + ramp] = target[e - 1]
-        distance = distance_transform_edt(~c)
+        on = np.flatnonzero(c)
+        frames = np.arange(c.size)
+        nearest = np.clip(np.searchsorted(on, frames), 1, on.size - 1) if on.size > 1 else np.zeros_like(frames)
+        distance = np.minimum(np.abs(frames - on[nearest]), np.abs(frames - on[np.maximum(nearest - 1, 0)]))
         weight = np.where(distance <= ramp, 0.5 + 0.5 * np.cos(np.pi * distance / (ramp + 1)), 0.0)
         goal = points[:, ankle] + weight[:, None] * (target - points[:, ankle])
         l1 = np.linalg.norm(skeleton.offsets[knee])
@@ -153,7 +142,9 @@ def finish(points: np.ndarray, reference: Motion, options: PostOptions, *,
     report = {"bone_length_error_before": bone_length_error(sk, points),
               "foot_slide_base": foot_slide(sk, base_points, fps, contacts)}
     if options.filter:
-        points = lowpass(points, fps, options.cutoff)
+        # Filter the pose, not the base's root path, which is put back exactly.
+        path = reference.root_positions * np.array([1.0, 0.0, 1.0])
+        points = lowpass(points - path[:, None], fps, options.cutoff) + path[:, None]
     if options.bone_lengths:
         points = restore_bone_lengths(sk, points)
     report["foot_slide_before"] = foot_slide(sk, points, fps, contacts)

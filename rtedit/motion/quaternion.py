@@ -16,7 +16,6 @@ Glossary (used throughout ``rtedit.motion``):
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 def identity(shape: tuple[int, ...] = ()) -> np.ndarray:
@@ -73,11 +72,20 @@ def to_matrix(q: np.ndarray) -> np.ndarray:
 
 
 def from_matrix(m: np.ndarray) -> np.ndarray:
-    """Quaternions (``w >= 0``) from rotation matrices of shape ``(..., 3, 3)``."""
+    """Quaternions (``w >= 0``) from rotation matrices of shape ``(..., 3, 3)`` (Shepperd's method)."""
     m = np.asarray(m, dtype=np.float64)
-    shape = m.shape[:-2]
-    q = from_scipy(Rotation.from_matrix(m.reshape(-1, 3, 3)).as_quat())
-    return canonical(q.reshape(shape + (4,)))
+    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
+    trace = m00 + m11 + m22
+    # Four candidate formulas; each is well conditioned where its pivot is largest.
+    cand = np.stack([
+        np.stack([1 + trace, m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1),
+        np.stack([m[..., 2, 1] - m[..., 1, 2], 1 + m00 - m11 - m22, m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]], -1),
+        np.stack([m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0], 1 - m00 + m11 - m22, m[..., 1, 2] + m[..., 2, 1]], -1),
+        np.stack([m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1], 1 - m00 - m11 + m22], -1),
+    ], -2)
+    pivot = np.argmax(np.stack([trace, m00, m11, m22], -1), axis=-1)
+    q = np.take_along_axis(cand, pivot[..., None, None], axis=-2)[..., 0, :]
+    return canonical(normalize(q))
 
 
 def from_scipy(xyzw: np.ndarray) -> np.ndarray:
@@ -119,19 +127,22 @@ def from_euler(angles_deg: np.ndarray, order: str) -> np.ndarray:
 
 
 def to_euler(q: np.ndarray, order: str) -> np.ndarray:
-    """Euler angles in degrees (principal branch) of shape ``(..., 3)``.
+    """Euler angles in degrees (principal branch, middle angle in [-90, 90]) of shape ``(..., 3)``.
 
-    ``order`` must have three distinct axes. Use :func:`to_euler_continuous`
-    for a time series.
+    ``order`` must have three distinct axes (Tait-Bryan). At gimbal lock the
+    third angle is set to 0. Use :func:`to_euler_continuous` for a time series.
     """
-    q = np.asarray(q, dtype=np.float64)
-    shape = q.shape[:-1]
-    with np.errstate(all="ignore"):
-        import warnings
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # gimbal lock warning: still a valid solution
-            e = Rotation.from_quat(to_scipy(q).reshape(-1, 4)).as_euler(order.upper(), degrees=True)
-    return e.reshape(shape + (3,))
+    i, j, k = ("XYZ".index(a) for a in order.upper())
+    if len({i, j, k}) != 3:
+        raise ValueError(f"Euler order {order!r} must name three different axes")
+    s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    r = to_matrix(normalize(q))
+    cos_b = np.hypot(r[..., i, i], r[..., i, j])
+    b = np.arctan2(s * r[..., i, k], cos_b)
+    locked = cos_b < 1e-9
+    a = np.where(locked, np.arctan2(s * r[..., k, j], r[..., j, j]), np.arctan2(-s * r[..., j, k], r[..., k, k]))
+    c = np.where(locked, 0.0, np.arctan2(-s * r[..., i, j], r[..., i, i]))
+    return np.degrees(np.stack([a, b, c], axis=-1))
 
 
 def to_euler_continuous(q: np.ndarray, order: str) -> np.ndarray:
