@@ -41,3 +41,30 @@ def clip_path(mocap: Path, name: str) -> Path:
 ALL_CLIPS = ["cmu/35_01.bvh", "cmu/35_17.bvh", "cmu/09_01.bvh", "cmu/139_33_first600.bvh",
              "xia/neutral_01_000.bvh", "xia/strutting_01_000.bvh", "xia/angry_13_000.bvh",
              "xia/depressed_13_000.bvh", "xia/neutral_16_000.bvh"]
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update-goldens", action="store_true", help="rewrite the golden images in tests/golden")
+
+
+@pytest.fixture(scope="session")
+def gl_ctx():
+    """One headless OpenGL context for the whole session (EGL, else OSMesa)."""
+    from rtedit.errors import RteditError
+    try:
+        from rtedit.render.context import headless_context
+        ctx = headless_context()
+    except (RteditError, ImportError) as e:
+        require(False, f"no headless OpenGL context: {e}")
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture()
+def gl(gl_ctx):
+    """The session context, failing the test on any GL error before or after it."""
+    before = gl_ctx.error  # reading the error also clears it
+    assert before == "GL_NO_ERROR", f"GL error left by an earlier test: {before}"
+    yield gl_ctx
+    after = gl_ctx.error
+    assert after == "GL_NO_ERROR", f"GL error: {after}"

@@ -71,8 +71,8 @@ def run_demo(args) -> int:
 
 
 def _method_commands():
-    from rtedit.cli import method_commands
-    return method_commands.REGISTRY
+    from rtedit.cli import method_commands, render_command
+    return method_commands.REGISTRY + render_command.REGISTRY
 
 
 REGISTRY = [add_info, add_demo, *_method_commands()]

@@ -1,0 +1,147 @@
+"""``rtedit render``: motions, models and projects to PNG, MP4 or GIF, with no display."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from rtedit.errors import RteditError
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise argparse.ArgumentTypeError(f"size {text!r} must be between 16 and 8192 pixels each way")
+    return w, h
+
+
+def _camera(text: str) -> dict:
+    """``three-quarter`` / ``front`` / ``side`` / ``back`` / ``top``, optionally ``,yaw=..,pitch=..,zoom=..``."""
+    from rtedit.render.camera import PRESETS
+    out: dict = {}
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        if "=" in part:
+            key, _, value = part.partition("=")
+            if key not in ("yaw", "pitch", "zoom"):
+                raise argparse.ArgumentTypeError(f"camera setting {key!r} is not one of yaw, pitch, zoom")
+            try:
+                out[key] = float(value)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"camera {key} must be a number, got {value!r}") from None
+        elif part in PRESETS:
+            out["preset"] = part
+        else:
+            raise argparse.ArgumentTypeError(f"unknown camera {part!r}; presets: {', '.join(PRESETS)}")
+    return out
+
+
+def add_render(sub) -> None:
+    p = sub.add_parser("render", help="render motions, models or projects to PNG, MP4 or GIF (no display needed)")
+    p.add_argument("inputs", nargs="+", metavar="INPUT", help="motion files (side by side), a model .npz or a project .json")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.mp4|OUT.gif")
+    p.add_argument("--frame", type=int, default=None, metavar="N", help="frame for a PNG (default the middle)")
+    p.add_argument("--size", type=_size, default=None, metavar="WxH",
+                   help="image size (default 1280x720; GIF 640x360)")
+    p.add_argument("--fps", type=float, default=None, help="video frame rate (default 30 for MP4, 25 for GIF)")
+    p.add_argument("--components", action="store_true",
+                   help="the grid of component motions with the reconstruction last (the paper's Fig. 4)")
+    p.add_argument("-k", type=int, default=5, help="components when decomposing for --components (default 5)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--camera", type=_camera, default={}, metavar="PRESET[,yaw=D,pitch=D,zoom=F]",
+                   help="three-quarter (default), front, side, back, top; angles in degrees")
+    p.add_argument("--up", choices=["y", "z"], default="y", help="the data's up axis (default y)")
+    p.add_argument("--no-ground", action="store_true")
+    p.add_argument("--fixed-camera", action="store_true", help="do not follow the character")
+    p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
+                   help="edge smoothing: 4x MSAA (default), FXAA or none")
+    p.add_argument("--force", action="store_true")
+    p.set_defaults(run=run_render)
+
+
+def _load(paths, k: int, seed: int, want_model: bool):
+    """(items to draw, labels, model or None) for the inputs."""
+    from rtedit.decompose import MotionICA
+    from rtedit.decompose.features import features
+    from rtedit.decompose.model_file import MODEL_FORMAT, load_model
+    from rtedit.io import load
+    if len(paths) == 1 and paths[0].lower().endswith(".json"):
+        from rtedit.edit.project import build, load_project
+        model, _, result, _ = build(load_project(paths[0]), load_model=load_model)
+        return [result], [Path(paths[0]).stem], model
+    if len(paths) == 1 and paths[0].lower().endswith(".npz"):
+        with np.load(paths[0], allow_pickle=False) as z:
+            is_model = "format" in z.files and str(z["format"]) == MODEL_FORMAT
+        if is_model:
+            model = load_model(paths[0])
+            return [], [], model
+    items = [load(p) for p in paths]
+    labels = [Path(p).stem for p in paths] if len(paths) > 1 else [""]
+    model = None
+    if want_model:
+        if len(items) > 1:
+            from rtedit.decompose.prepare import join
+            data = join(items, names=tuple(labels))
+        else:
+            data = features(items[0]) if not hasattr(items[0], "skeleton") else __import__(
+                "rtedit.decompose.prepare", fromlist=["join"]).join(items)
+        model = MotionICA(k, random_state=seed).fit(data)
+    return items, labels, model
+
+
+def run_render(args) -> int:
+    from rtedit.io.safe_write import check_output
+    from rtedit.render import encode
+    kind = encode.output_format(args.output)
+    size = args.size or encode.DEFAULT_SIZE[kind]
+    if kind == "mp4" and (size[0] % 2 or size[1] % 2):
+        raise RteditError(f"--size {size[0]}x{size[1]}: MP4 (H.264, yuv420p) needs even width and height")
+    check_output(args.output, force=args.force, inputs=tuple(args.inputs))
+    items, labels, model = _load(args.inputs, args.k, args.seed, args.components)
+    from rtedit.render.compose import FrameRenderer
+    from rtedit.render.context import headless_context
+    from rtedit.render.views import component_grid, motions_view
+    ctx = headless_context()
+    ground = not args.no_ground
+    if args.components or not items:
+        if model is None or model.data_.representation not in ("points", "markers"):
+            raise RteditError("the component grid draws point-based models (representation points or markers)")
+        views = component_grid(ctx, model, size, camera=args.camera, up=args.up, ground=ground)
+    else:
+        views = motions_view(ctx, items, size, labels=labels, camera=args.camera, up=args.up, ground=ground,
+                             follow=not args.fixed_camera)
+    for v in views:
+        v.follow = v.follow and not args.fixed_camera
+    frames = views[0].tracks[0]
+    duration = max((tr.n_frames - 1) / tr.fps for v in views for tr in v.tracks)
+    fr = FrameRenderer(ctx, size, antialias=args.antialias)
+    try:
+        if kind == "png":
+            n = frames.n_frames
+            frame = n // 2 if args.frame is None else args.frame
+            if not 0 <= frame < n:
+                raise RteditError(f"--frame {frame} is past the end: the clip has {n} frames (0 to {n - 1})")
+            encode.write_png(fr.image(views, frame / frames.fps), args.output, force=args.force,
+                             inputs=tuple(args.inputs))
+        else:
+            if args.frame is not None:
+                raise RteditError("--frame is for PNG output; a video renders the whole clip")
+            fps = args.fps or encode.DEFAULT_FPS[kind]
+            if not 1 <= fps <= 240:
+                raise RteditError(f"--fps {fps:g} must be between 1 and 240")
+            count = int(np.floor(duration * fps + 1e-9)) + 1
+            encode.write_video((fr.image(views, i / fps) for i in range(count)), count, args.output, fps,
+                               force=args.force, inputs=tuple(args.inputs))
+    finally:
+        fr.release()
+    return 0
+
+
+REGISTRY = [add_render]

@@ -1,0 +1,95 @@
+"""An orbit camera (orbit, pan, zoom, follow) that frames whatever it is given.
+
+World space is Y-up; Z-up data are turned by the ``world`` matrix of their
+layer. Angles in degrees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pyrr
+
+PRESETS = {"three-quarter": (35.0, 12.0), "front": (0.0, 5.0), "side": (90.0, 5.0), "back": (180.0, 5.0),
+           "top": (0.0, 80.0)}
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Looks at ``target`` from ``distance`` along yaw (about +Y, from +Z) and pitch."""
+
+    target: tuple = (0.0, 1.0, 0.0)
+    distance: float = 4.0
+    yaw: float = 35.0
+    pitch: float = 12.0
+    fov: float = 35.0
+    near_share: float = 0.01
+
+    @property
+    def position(self) -> np.ndarray:
+        y, p = np.radians(self.yaw), np.radians(self.pitch)
+        offset = np.array([np.sin(y) * np.cos(p), np.sin(p), np.cos(y) * np.cos(p)]) * self.distance
+        return np.asarray(self.target, dtype=np.float64) + offset
+
+    def view(self) -> np.ndarray:
+        return pyrr.matrix44.create_look_at(self.position, np.asarray(self.target, dtype=np.float64),
+                                            np.array([0.0, 1.0, 0.0]), dtype=np.float64)
+
+    def projection(self, aspect: float) -> np.ndarray:
+        near = self.distance * self.near_share
+        return pyrr.matrix44.create_perspective_projection(self.fov, aspect, near, self.distance * 50.0,
+                                                           dtype=np.float64)
+
+    def view_projection(self, aspect: float) -> np.ndarray:
+        """Column-major for GL (pyrr's row-vector convention: ``p @ view @ proj``)."""
+        return self.view() @ self.projection(aspect)
+
+    def project(self, points: np.ndarray, width: int, height: int) -> np.ndarray:
+        """Pixel coordinates (x right, y down) of world points, shape (..., 2)."""
+        p = np.concatenate([points, np.ones(points.shape[:-1] + (1,))], axis=-1)
+        clip = p @ self.view_projection(width / height)
+        ndc = clip[..., :3] / clip[..., 3:4]
+        return np.stack([(ndc[..., 0] + 1) * 0.5 * width, (1 - ndc[..., 1]) * 0.5 * height], axis=-1)
+
+    def orbit(self, d_yaw: float, d_pitch: float) -> "Camera":
+        return replace(self, yaw=self.yaw + d_yaw, pitch=float(np.clip(self.pitch + d_pitch, -85, 85)))
+
+    def zoom(self, factor: float) -> "Camera":
+        return replace(self, distance=max(self.distance * factor, 1e-6))
+
+    def pan(self, dx: float, dy: float) -> "Camera":
+        """Move the target in the view plane by fractions of the distance."""
+        y = np.radians(self.yaw)
+        right = np.array([np.cos(y), 0.0, -np.sin(y)])
+        up = np.array([0.0, 1.0, 0.0])
+        t = np.asarray(self.target) + (right * dx + up * dy) * self.distance
+        return replace(self, target=tuple(t))
+
+    def follow(self, point: np.ndarray) -> "Camera":
+        """Keep the target's height, move it horizontally onto ``point``."""
+        return replace(self, target=(float(point[0]), self.target[1], float(point[2])))
+
+
+def fit(points: np.ndarray, *, yaw: float = 35.0, pitch: float = 12.0, fov: float = 35.0, aspect: float = 16 / 9,
+        fill: float = 0.7) -> Camera:
+    """A camera that shows ``points`` (any shape ending in 3) at ``fill`` of the view height.
+
+    Works for any unit (inches, centimetres, metres): only the points' own
+    extent matters. Degenerate input (one point) gets a unit-sized view.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    p = p[np.all(np.isfinite(p), axis=1)]
+    if p.size == 0:
+        return Camera()
+    if p.shape[0] > 5000:  # particle clouds: a few strays must not shrink the view
+        lo, hi = np.percentile(p, 1, axis=0), np.percentile(p, 99, axis=0)
+    else:
+        lo, hi = p.min(axis=0), p.max(axis=0)
+    center = (lo + hi) / 2
+    extent = hi - lo
+    tall = max(extent[1], 1e-9)
+    wide = max(np.hypot(extent[0], extent[2]), 1e-9)
+    size = max(tall, wide / aspect, 1e-3 * max(extent.max(), 1.0))
+    distance = (size / fill) / 2 / np.tan(np.radians(fov) / 2) + wide / 2
+    return Camera(tuple(center), float(distance), yaw, pitch, fov)

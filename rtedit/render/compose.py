@@ -1,0 +1,187 @@
+"""Views of tracks: several characters side by side, the component grid
+(the paper's Fig. 4 layout), camera framing, labels, and the frame loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from rtedit.render.camera import PRESETS, Camera, fit
+from rtedit.render.renderer import Renderer, Scene, Target
+
+
+@dataclass
+class View:
+    """Tracks drawn together in one viewport through one camera.
+
+    Attributes
+    ----------
+    tracks : list of Track
+    camera : Camera
+    viewport : (x, y, width, height)
+        In pixels, y from the top of the image.
+    title : str
+        Drawn at the top of the viewport.
+    follow : bool
+        Move the camera target with the tracks' mean root position.
+    """
+
+    tracks: list
+    camera: Camera
+    viewport: tuple
+    title: str = ""
+    follow: bool = True
+    ground: bool = True
+    _anchor: np.ndarray = field(default=None, repr=False)
+
+
+def arrange_side_by_side(tracks: list, spacing: float = 0.75) -> None:
+    """Stand tracks in a row along X, ``spacing`` body heights apart, each starting at its slot."""
+    if len(tracks) < 2:
+        return
+    size = _body_size(tracks[0])
+    for i, tr in enumerate(tracks):
+        tr.place((0.0, 0.0, 0.0))
+        start = tr.positions_at(0).mean(axis=0) * np.array([1.0, 0.0, 1.0])
+        slot = np.array([(i - (len(tracks) - 1) / 2) * spacing * size, 0.0, 0.0])
+        tr.place(slot - start)
+
+
+def _body_size(track) -> float:
+    p = track.sample_positions(8)
+    return float(max(np.ptp(p[..., 1]), 1e-9))
+
+
+def frame_view(tracks: list, size: tuple[int, int], *, preset: str = "three-quarter", yaw: float | None = None,
+               pitch: float | None = None, zoom: float = 1.0, fill: float = 0.65) -> Camera:
+    """A camera that frames the tracks: height from their whole clips, target on their centre.
+
+    The view is sized on the characters' body extent (not their path), so a
+    camera that follows the root keeps them large; units and up axis do not
+    matter.
+    """
+    base_yaw, base_pitch = PRESETS.get(preset, PRESETS["three-quarter"])
+    yaw = base_yaw if yaw is None else yaw
+    pitch = base_pitch if pitch is None else pitch
+    samples = np.concatenate([np.stack([_pose_relative(tr, t) for t in np.linspace(0, tr.n_frames - 1, min(16, tr.n_frames))])
+                              .reshape(-1, 3) for tr in tracks])
+    cam = fit(samples, yaw=yaw, pitch=pitch, aspect=size[0] / size[1], fill=fill)
+    center = _center(tracks, 0)
+    cam = replace(cam, target=(float(center[0]), cam.target[1], float(center[2])))
+    return cam.zoom(1.0 / zoom)
+
+
+def _pose_relative(track, t: float) -> np.ndarray:
+    p = track.positions_at(t)
+    c = p.mean(axis=0) * np.array([1.0, 0.0, 1.0])
+    return p - c + getattr(track, "offset", np.zeros(3)) * np.array([1.0, 0.0, 1.0])
+
+
+def _center(tracks, t: float) -> np.ndarray:
+    return np.mean([tr.positions_at(min(t * tr.fps / tracks[0].fps, tr.n_frames - 1)).mean(axis=0)
+                    for tr in tracks], axis=0)
+
+
+def grid_viewports(n: int, size: tuple[int, int]) -> list[tuple[int, int, int, int]]:
+    """Cells for ``n`` views, row by row, as square as the image allows."""
+    width, height = size
+    cols = int(np.ceil(np.sqrt(n * width / height / (16 / 9)))) if n > 1 else 1
+    cols = max(1, min(n, cols if cols * int(np.ceil(n / cols)) >= n else cols + 1))
+    rows = int(np.ceil(n / cols))
+    w, h = width // cols, height // rows
+    return [((i % cols) * w, (i // cols) * h, w, h) for i in range(n)]
+
+
+def ground_height(tracks) -> float:
+    """The lowest point the tracks reach (their floor)."""
+    return float(min(tr.sample_positions(24)[..., 1].min() for tr in tracks))
+
+
+class FrameRenderer:
+    """Renders views into one image per time step, headless or into a window's framebuffer."""
+
+    def __init__(self, ctx, size: tuple[int, int], renderer: Renderer | None = None, antialias: str = "auto"):
+        self.ctx = ctx
+        self.size = size
+        self.renderer = renderer or Renderer(ctx)
+        self.target = Target(ctx, size, antialias, self.renderer.shaders)
+
+    def draw(self, views: list[View], time_s: float) -> None:
+        """Draw every view at ``time_s`` seconds into the target."""
+        w, h = self.size
+        for view in views:
+            for tr in view.tracks:
+                tr.current = min(time_s * tr.fps, tr.n_frames - 1)
+                tr.set_frame(tr.current)
+        self.renderer.prepare([tr.layer for view in views for tr in view.tracks])
+        self.target.msaa.use()
+        self.ctx.clear(0.07, 0.075, 0.085, 1.0)
+        for view in views:
+            if not view.tracks:
+                continue
+            first = view.tracks[0]
+            cam = view.camera
+            if view.follow:
+                c = _center(view.tracks, time_s * first.fps)
+                cam = cam.follow(c)
+            x, y, vw, vh = view.viewport
+            floor = getattr(view, "floor", None)
+            if floor is None:
+                floor = view.floor = ground_height(view.tracks)
+            size = getattr(view, "body_size", None)
+            if size is None:
+                size = view.body_size = _body_size(first)
+            scene = Scene([tr.layer for tr in view.tracks], cam, ground=view.ground, ground_height=floor,
+                          grid_step=_nice_step(size / 4), extent=size * 6)
+            self.renderer.render(scene, self.target.msaa, (x, h - y - vh, vw, vh), prepared=True)
+            view._camera_now = cam
+
+    def image(self, views: list[View], time_s: float, labels: bool = True) -> np.ndarray:
+        """RGB image (height, width, 3) of the views at ``time_s``."""
+        self.draw(views, time_s)
+        img = self.target.read()
+        if labels:
+            img = draw_labels(img, views)
+        return img
+
+    def release(self) -> None:
+        self.renderer.idle()
+        self.target.release()
+
+
+def _nice_step(x: float) -> float:
+    exp = np.floor(np.log10(max(x, 1e-12)))
+    for m in (1, 2, 5, 10):
+        if m * 10 ** exp >= x:
+            return float(m * 10 ** exp)
+    return float(10 ** (exp + 1))
+
+
+def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
+    """View titles and character labels over the image (PIL)."""
+    from PIL import Image, ImageDraw, ImageFont
+    pil = Image.fromarray(img)
+    draw = ImageDraw.Draw(pil)
+    h = img.shape[0]
+    font_size = max(11, int(h / 38))
+    try:
+        font = ImageFont.load_default(size=font_size)
+    except TypeError:  # Pillow without FreeType
+        font = ImageFont.load_default()
+    for view in views:
+        x, y, vw, vh = view.viewport
+        if view.title:
+            draw.text((x + 8, y + 6), view.title, fill=(225, 228, 235), font=font)
+        cam = getattr(view, "_camera_now", view.camera)
+        for tr in view.tracks:
+            label = getattr(tr.layer, "label", "")
+            if not label:
+                continue
+            top = tr.positions_at(getattr(tr, "current", 0.0))
+            anchor = top[np.argmax(top[:, 1])] + np.array([0.0, 0.08 * _body_size(tr), 0.0])
+            px = cam.project(anchor[None], vw, vh)[0]
+            tw = draw.textlength(label, font=font)
+            draw.text((x + px[0] - tw / 2, y + px[1] - font_size * 1.2), label, fill=(240, 240, 245), font=font)
+    return np.asarray(pil)

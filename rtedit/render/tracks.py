@@ -1,0 +1,250 @@
+"""Tracks: motions and models made drawable, frame by frame.
+
+- :class:`MotionTrack` (CPU path): forward kinematics in numpy, joint
+  positions uploaded each frame (31 joints: a few hundred bytes).
+- :class:`ModelTrack` (GPU path): a points-representation or point-data
+  model; the mean and mixing matrix go to the GPU once and each frame sends
+  only the component coefficients (and the root offset). With
+  ``keep_residual`` the per-frame PCA residual is uploaded as well (it is
+  per-frame data); without it the view shows the pure reconstruction
+  ``E{x} + P A u'``, which is the default for particles.
+
+Frames may be fractional (video resampling): coefficients, root offsets and
+CPU positions are interpolated linearly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.motion.kinematics import height, positions
+from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
+
+
+def _lerp_rows(x: np.ndarray, t: float) -> np.ndarray:
+    t = float(np.clip(t, 0, x.shape[0] - 1))
+    i = int(np.floor(t))
+    j = min(i + 1, x.shape[0] - 1)
+    a = t - i
+    return x[i] * (1 - a) + x[j] * a
+
+
+def skeleton_topology(skeleton):
+    """Drawn joints (End Sites left out), their parents and sides, and the head.
+
+    Returns
+    -------
+    joints : ndarray of int
+        Skeleton indices of the drawn joints.
+    parents : ndarray of int
+        Parent of each drawn joint, in drawn numbering.
+    sides : ndarray of int
+        +1 left, -1 right, 0 centre, from the joint names.
+    head : int or None
+    """
+    joints = skeleton.body_joints
+    index = {int(j): k for k, j in enumerate(joints)}
+    parents = []
+    for j in joints:
+        p = skeleton.parents[j]
+        while p >= 0 and int(p) not in index:
+            p = skeleton.parents[p]
+        parents.append(index.get(int(p), -1))
+    sides = []
+    for j in joints:
+        name = skeleton.names[j]
+        low = name.lower()
+        if low.startswith("left") or (name[:1] == "L" and name[1:2].isupper()) or low.startswith("l_"):
+            sides.append(1)
+        elif low.startswith("right") or (name[:1] == "R" and name[1:2].isupper()) or low.startswith("r_"):
+            sides.append(-1)
+        else:
+            sides.append(0)
+    head = next((k for k, j in enumerate(joints) if skeleton.names[j].lower() == "head"), None)
+    return joints, np.array(parents), np.array(sides), head
+
+
+class Track:
+    """Base of the tracks: ``n_frames``, ``fps``, ``layer``, ``set_frame``, ``positions_at``."""
+
+    layer = None
+    n_frames = 0
+    fps = 30.0
+    up = "y"
+
+    def set_frame(self, t: float) -> None:
+        raise NotImplementedError
+
+    def positions_at(self, t: float) -> np.ndarray:
+        """World positions (Y-up, placed) of the drawn points at frame ``t``, shape (n_points, 3)."""
+        raise NotImplementedError
+
+    def sample_positions(self, count: int = 24) -> np.ndarray:
+        """World positions at ``count`` frames spread over the clip (for framing a camera)."""
+        frames = np.linspace(0, self.n_frames - 1, min(count, self.n_frames))
+        return np.stack([self.positions_at(t) for t in frames])
+
+    def place(self, offset) -> None:
+        """Move the track in world space (side-by-side layouts)."""
+        self.offset = np.asarray(offset, dtype=np.float64)
+        self.layer.recon.set_world(world_matrix(self.up, self.offset))
+
+    def _world(self, p: np.ndarray) -> np.ndarray:
+        m = world_matrix(self.up, getattr(self, "offset", (0.0, 0.0, 0.0)))
+        return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1) @ m
+
+
+class MotionTrack(Track):
+    """A skeletal motion through the CPU path."""
+
+    def __init__(self, ctx, motion, *, label: str = "", color=None, up: str = "y"):
+        self.motion = motion
+        self.up = up
+        self.n_frames, self.fps = motion.n_frames, motion.fps
+        joints, parents, sides, head = skeleton_topology(motion.skeleton)
+        self.points = positions(motion)[:, joints]
+        recon = Reconstruction(ctx, np.zeros((len(joints), 3)), per_frame=True)
+        self.layer = SkeletonLayer(recon, parents, sides, height(motion.skeleton),
+                                   PALETTE["base"] if color is None else np.asarray(color), head, label)
+        self.place((0.0, 0.0, 0.0))
+        self.set_frame(0)
+
+    def set_frame(self, t: float) -> None:
+        self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
+
+    def positions_at(self, t: float) -> np.ndarray:
+        return self._world(_lerp_rows(self.points, t))[:, :3]
+
+
+class ModelTrack(Track):
+    """A fitted model drawn through the GPU path.
+
+    Parameters
+    ----------
+    model : MotionICA
+        Fitted on ``points`` (skeletons) or ``markers`` (point data).
+    components : sequence of int, optional
+        Show only these components (Eq. 3 / 8: a component motion); default all.
+    weights, offsets : ndarray of shape (k,), optional
+        Live edits: ``c = weights * u(t) + offsets``.
+    keep_residual : bool
+        Upload the per-frame PCA residual so the view equals the data
+        (skeletons); off for the pure reconstruction.
+    sources : ndarray of shape (n_frames, k), optional
+        Sources to play (edited ones); default the model's.
+    """
+
+    def __init__(self, ctx, model, *, components=None, weights=None, offsets=None, keep_residual: bool = False,
+                 sources=None, label: str = "", color=None, up: str = "y", point_size: float | None = None):
+        fd = model.data_
+        if fd.representation not in ("points", "markers"):
+            raise ValueError(f"the GPU path draws point-based models, not {fd.representation!r}")
+        self.model = model
+        self.up = up
+        self.k = model.n_components_
+        self.sources = model.sources_ if sources is None else np.asarray(sources)
+        self.n_frames, self.fps = self.sources.shape[0], fd.fps
+        self.weights = np.ones(self.k) if weights is None else np.asarray(weights, dtype=np.float64)
+        self.offsets = np.zeros(self.k) if offsets is None else np.asarray(offsets, dtype=np.float64)
+        self.mask = np.zeros(self.k)
+        self.mask[list(range(self.k)) if components is None else list(components)] = 1.0
+        n_points = model.mean_.shape[0] // 3
+        mean = model.mean_.reshape(n_points, 3)
+        mixing = model.mixing_.reshape(n_points, 3, self.k)
+        residual = None
+        if keep_residual:
+            residual = (fd.x - model.reconstruction()).reshape(-1, n_points, 3)
+        self.residual = residual
+        recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
+        if fd.representation == "points":
+            ref = fd.reference
+            self.root = ref.root_positions * np.array([1.0, 0.0, 1.0])
+            joints, parents, sides, head = skeleton_topology(ref.skeleton)
+            self.layer = SkeletonLayer(recon, parents, sides, height(ref.skeleton),
+                                       PALETTE["component"] if color is None else np.asarray(color), head, label)
+        else:
+            self.root = np.zeros((self.n_frames, 3))
+            x = fd.x.reshape(fd.n_frames, n_points, 3)
+            extent = float(np.ptp(x.reshape(-1, 3), axis=0).max())
+            low, high = np.percentile(x[..., 1], [2, 98])
+            size = point_size if point_size is not None else extent / max(60.0, 2.0 * n_points ** 0.5)
+            self.layer = PointCloudLayer(recon, size, height_range=(float(low), float(high)), label=label)
+        self.place((0.0, 0.0, 0.0))
+        self.set_frame(0)
+
+    def coefficients(self, t: float) -> np.ndarray:
+        """``c(t) = mask * (weights * u(t) + offsets)``, shape (k,)."""
+        return self.mask * (self.weights * _lerp_rows(self.sources, t) + self.offsets)
+
+    def set_frame(self, t: float) -> None:
+        self.layer.recon.set_frame(self.coefficients(t), _lerp_rows(self.root, t),
+                                   None if self.residual is None else _lerp_rows(self.residual, t))
+
+    def positions_at(self, t: float) -> np.ndarray:
+        c = self.coefficients(t)
+        n_points = self.model.mean_.shape[0] // 3
+        p = (self.model.mean_ + self.model.mixing_ @ c).reshape(n_points, 3)
+        if self.residual is not None:
+            p = p + _lerp_rows(self.residual, t)
+        return self._world(p + _lerp_rows(self.root, t))[:, :3]
+
+
+class PointsTrack(Track):
+    """Marker or particle positions through the CPU path (gaps filled over time)."""
+
+    def __init__(self, ctx, points, *, label: str = "", up: str = "y", point_size: float | None = None):
+        from rtedit.decompose.features import fill_gaps
+        self.up = up
+        self.points = fill_gaps(points.positions)
+        self.n_frames, self.fps = points.n_frames, points.fps
+        extent = float(np.ptp(self.points.reshape(-1, 3), axis=0).max())
+        low, high = np.percentile(self.points[..., 1], [2, 98])
+        recon = Reconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
+        size = point_size if point_size is not None else extent / max(60.0, 2.0 * points.n_points ** 0.5)
+        self.layer = PointCloudLayer(recon, size, height_range=(float(low), float(high)), label=label)
+        self.place((0.0, 0.0, 0.0))
+        self.set_frame(0)
+
+    def set_frame(self, t: float) -> None:
+        self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
+
+    def positions_at(self, t: float) -> np.ndarray:
+        return self._world(_lerp_rows(self.points, t))[:, :3]
+
+
+class MeshTrack(Track):
+    """A deforming mesh whose vertices are one linear map of the components per frame.
+
+    Parameters
+    ----------
+    mean : ndarray of shape (n_vertices, 3)
+    mixing : ndarray of shape (n_vertices, 3, k)
+        For a face: the RBF map from markers to vertices times the marker
+        model's mixing matrix (the whole chain is linear, the paper's 7.1).
+    sources : ndarray of shape (n_frames, k)
+    triangles : ndarray of shape (n_triangles, 3)
+    """
+
+    def __init__(self, ctx, mean, mixing, sources, triangles, *, fps: float = 30.0, label: str = "",
+                 up: str = "y", color=None):
+        from rtedit.render.geometry import mesh_rings
+        from rtedit.render.layers import MeshLayer
+        self.up = up
+        self.mean = np.asarray(mean, dtype=np.float64)
+        self.mixing = np.asarray(mixing, dtype=np.float64)
+        self.sources = np.asarray(sources, dtype=np.float64)
+        self.weights = np.ones(self.mixing.shape[2])
+        self.n_frames, self.fps = self.sources.shape[0], fps
+        rings, ring_size = mesh_rings(triangles, self.mean.shape[0])
+        recon = Reconstruction(ctx, self.mean, self.mixing)
+        kwargs = {} if color is None else {"color": np.asarray(color)}
+        self.layer = MeshLayer(recon, np.asarray(triangles, dtype=np.int32), rings, ring_size, label=label, **kwargs)
+        self.place((0.0, 0.0, 0.0))
+        self.set_frame(0)
+
+    def set_frame(self, t: float) -> None:
+        self.layer.recon.set_frame(self.weights * _lerp_rows(self.sources, t), np.zeros(3))
+
+    def positions_at(self, t: float) -> np.ndarray:
+        c = self.weights * _lerp_rows(self.sources, t)
+        return self._world(self.mean + np.tensordot(self.mixing, c, axes=(2, 0)))[:, :3]

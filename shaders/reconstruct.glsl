@@ -1,0 +1,24 @@
+// Reconstruction on the GPU: p_j = E{x}_j + sum_i c_i (P A)_{j,i} + frame_j + root.
+// basis[i * n_points + j] holds the mean (i = 0) and mixing column i (i >= 1) of point j;
+// only the per-frame coefficients c (weights * u(t) + offsets), the root offset and,
+// where a per-frame residual is kept, frame[] change from frame to frame.
+layout(std430, binding = 0) readonly buffer Basis { vec4 basis[]; };
+layout(std430, binding = 1) readonly buffer Frame { vec4 frame_data[]; };
+
+uniform int n_points;
+uniform int n_coeffs;
+uniform float coeffs[MAX_COEFFS];
+uniform bool use_frame_data;
+uniform vec3 root_offset;
+uniform mat4 world;  // up-axis conversion and side-by-side placement
+
+vec3 reconstruct(int j) {
+    vec3 p = basis[j].xyz;
+    for (int i = 0; i < n_coeffs; ++i) {
+        p += coeffs[i] * basis[(i + 1) * n_points + j].xyz;
+    }
+    if (use_frame_data) {
+        p += frame_data[j].xyz;
+    }
+    return (world * vec4(p + root_offset, 1.0)).xyz;
+}

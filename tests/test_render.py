@@ -1,0 +1,177 @@
+"""The renderer with a real headless OpenGL context (EGL through Mesa's llvmpipe)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import clip_path
+from golden_images import compare
+from rtedit.decompose import MotionICA, join
+from rtedit.io.bvh_reader import read_bvh
+from rtedit.motion.kinematics import positions
+from rtedit.motion.motion import Motion
+from rtedit.motion.skeleton import Skeleton
+from rtedit.render.compose import FrameRenderer
+from rtedit.render.renderer import BACKGROUND, Renderer
+from rtedit.render.tracks import MeshTrack, ModelTrack
+from rtedit.render.views import component_grid, motions_view
+from rtedit.synth import generate
+from rtedit.synth.explosion import explosion
+
+SMALL = (256, 144)
+
+
+@pytest.fixture()
+def update(request):
+    return request.config.getoption("--update-goldens")
+
+
+def _character_mask(img: np.ndarray) -> np.ndarray:
+    """Pixels that are not the plain background (the view is rendered without ground)."""
+    bg = np.array([round(c * 255) for c in BACKGROUND])
+    return np.abs(img.astype(int) - bg).max(axis=-1) > 12
+
+
+def test_real_clip_frames_itself_on_every_frame(gl, mocap):
+    motion = read_bvh(clip_path(mocap, "cmu/35_01.bvh"))[1:]
+    size = (320, 180)
+    views = motions_view(gl, [motion], size, ground=False)
+    fr = FrameRenderer(gl, size)
+    track = views[0].tracks[0]
+    head = motion.skeleton.body_joints.tolist().index(motion.skeleton.index("Head"))
+    feet = [motion.skeleton.body_joints.tolist().index(motion.skeleton.index(n)) for n in ("LeftFoot", "RightFoot")]
+    for f in range(0, motion.n_frames, 15):
+        img = fr.image(views, f / motion.fps, labels=False)
+        rows = np.flatnonzero(_character_mask(img).any(axis=1))
+        cols = np.flatnonzero(_character_mask(img).any(axis=0))
+        span = (rows[-1] - rows[0] + 1) / size[1]
+        assert 0.4 <= span <= 0.9, f"frame {f}: character spans {100 * span:.0f} % of the height"
+        assert rows[0] > 0 and rows[-1] < size[1] - 1 and cols[0] > 0 and cols[-1] < size[0] - 1, f"clipped at {f}"
+        screen = views[0]._camera_now.project(track.positions_at(f), *size)
+        assert screen[head, 1] < min(screen[feet, 1]), f"head not above the feet at frame {f}"
+    fr.release()
+
+
+def test_gpu_reconstruction_equals_cpu(gl):
+    model = MotionICA(5).fit(join([generate("walk"), generate("sneak")]))
+    renderer = Renderer(gl)
+    rng = np.random.default_rng(0)
+    track = ModelTrack(gl, model, keep_residual=True, weights=rng.uniform(0, 2, 5), offsets=rng.normal(size=5))
+    size = float(np.ptp(track.sample_positions()[..., 1]))
+    for t in (0.0, 17.5, 120.0):
+        track.set_frame(t)
+        gpu = renderer.capture(track.layer.recon)
+        cpu = track.positions_at(t)
+        assert np.abs(gpu - cpu).max() <= 1e-4 * size
+    # The residual makes the view equal the data: the CPU path of the same motion agrees.
+    track.weights[:] = 1.0
+    track.offsets[:] = 0.0
+    track.set_frame(40)
+    data = model.data_.positions(model.data_.x)[40][model.data_.reference.skeleton.body_joints]
+    assert np.abs(renderer.capture(track.layer.recon) - data).max() <= 1e-4 * size
+
+
+def test_changing_a_weight_uploads_only_coefficients(gl):
+    model = MotionICA(5).fit(join([generate("walk")]))
+    track = ModelTrack(gl, model)
+    basis_before = track.layer.recon.basis.read()
+    track.weights[2] = 0.0
+    track.set_frame(10)
+    assert track.layer.recon.basis.read() == basis_before
+    assert track.layer.recon.coeffs[2] == 0.0
+
+
+def _hand_pose() -> Motion:
+    sk = Skeleton(("Hips", "Spine", "Head", "LeftUpLeg", "LeftLeg", "RightUpLeg", "RightLeg", "LeftArm", "RightArm"),
+                  np.array([-1, 0, 1, 0, 3, 0, 5, 1, 1]),
+                  np.array([[0, 0, 0], [0, 3, 0], [0, 2, 0], [1, -0.2, 0], [0, -4, 0], [-1, -0.2, 0], [0, -4, 0],
+                            [2.5, 1.5, 0], [-2.5, 1.5, 0]], dtype=float),
+                  ((("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation"),)
+                   + (("Zrotation", "Yrotation", "Xrotation"),) * 8))
+    rot = np.zeros((2, 9, 4))
+    rot[..., 0] = 1.0
+    return Motion.from_rotations(sk, rot, np.array([[0, 8.2, 0]] * 2, dtype=float), 30.0)
+
+
+def _image(gl, views, size, t=0.0):
+    fr = FrameRenderer(gl, size, antialias="msaa")  # the export path
+    img = fr.image(views, t, labels=False)
+    fr.release()
+    return img
+
+
+def test_golden_hand_made_pose(gl, update):
+    compare("hand_pose", _image(gl, motions_view(gl, [_hand_pose()], SMALL, camera={"preset": "front"}), SMALL),
+            update)
+
+
+def test_golden_cmu_frame(gl, mocap, update):
+    m = read_bvh(clip_path(mocap, "cmu/35_01.bvh"))[1:]
+    compare("cmu_35_01_frame100", _image(gl, motions_view(gl, [m], SMALL), SMALL, 100 / m.fps), update)
+
+
+def test_golden_component_grid(gl, update):
+    model = MotionICA(5).fit(join([generate("walk"), generate("sneak")]))
+    size = (384, 216)
+    compare("component_grid", _image(gl, component_grid(gl, model, size), size, 0.5), update)
+
+
+def test_golden_point_cloud(gl, update):
+    cloud = explosion(1500, frames=60)
+    model = MotionICA(5).fit(cloud)
+    compare("point_cloud", _image(gl, motions_view(gl, [cloud], SMALL), SMALL, 1.0), update)
+    # The same cloud through the GPU path (model) draws where the CPU path does.
+    from rtedit.render.compose import View
+    track = ModelTrack(gl, model, keep_residual=True)
+    views = motions_view(gl, [cloud], SMALL)
+    gpu_views = [View([track], views[0].camera, views[0].viewport)]
+    a, b = _image(gl, views, SMALL, 1.0), _image(gl, gpu_views, SMALL, 1.0)
+    assert np.abs(a.astype(int) - b.astype(int)).mean() < 2.0
+
+
+def _dome(n: int = 24):
+    """A hemisphere grid mesh and a two-component deformation (bulge, tilt)."""
+    u, v = np.meshgrid(np.linspace(0, np.pi / 2, n), np.linspace(0, 2 * np.pi, 2 * n, endpoint=False), indexing="ij")
+    pts = np.stack([np.sin(u) * np.cos(v), np.cos(u), np.sin(u) * np.sin(v)], -1).reshape(-1, 3)
+    cols = 2 * n
+    tris = []
+    for i in range(n - 1):
+        for j in range(cols):
+            a, b, c, d = i * cols + j, i * cols + (j + 1) % cols, (i + 1) * cols + j, (i + 1) * cols + (j + 1) % cols
+            tris += [(a, b, c), (b, d, c)]  # counter-clockwise seen from outside
+    mixing = np.stack([pts * 0.3 * np.cos(u.reshape(-1))[:, None], np.c_[pts[:, 1] * 0.4, 0 * pts[:, 1], 0 * pts[:, 1]]],
+                      axis=-1)
+    sources = np.stack([np.sin(np.linspace(0, 6, 40)), np.cos(np.linspace(0, 3, 40))], -1)
+    return pts, mixing, sources, np.array(tris)
+
+
+def test_golden_mesh(gl, update):
+    pts, mixing, sources, tris = _dome()
+    track = MeshTrack(gl, pts, mixing, sources, tris)
+    from rtedit.render.camera import fit
+    from rtedit.render.compose import View
+    views = [View([track], fit(track.sample_positions(), yaw=20, pitch=25, aspect=SMALL[0] / SMALL[1]), (0, 0) + SMALL,
+                  follow=False)]
+    img = _image(gl, views, SMALL, 0.4)
+    compare("mesh", img, update)
+    assert _character_mask(img).mean() > 0.05
+
+
+def test_large_clouds_are_splatted_where_the_points_project(gl):
+    from rtedit.render.renderer import SPLAT_ABOVE
+    cloud = explosion(SPLAT_ABOVE + 10_000, frames=30)
+    model = MotionICA(5).fit(cloud)
+    from rtedit.render.compose import View
+    track = ModelTrack(gl, model, keep_residual=True)
+    size = (320, 180)
+    cam = motions_view(gl, [cloud], size)[0].camera
+    views = [View([track], cam, (0, 0) + size, follow=False, ground=False)]
+    fr = FrameRenderer(gl, size, antialias="none")
+    img = fr.image(views, 0.5, labels=False)
+    fr.release()
+    mask = _character_mask(img)
+    px = np.round(cam.project(track.positions_at(0.5 * track.fps), *size) - 0.5).astype(int)
+    inside = (px[:, 0] >= 0) & (px[:, 0] < size[0]) & (px[:, 1] >= 0) & (px[:, 1] < size[1])
+    hit = mask[px[inside, 1], px[inside, 0]]
+    assert inside.mean() > 0.9 and hit.mean() > 0.97
