@@ -175,3 +175,23 @@ def test_large_clouds_are_splatted_where_the_points_project(gl):
     inside = (px[:, 0] >= 0) & (px[:, 0] < size[0]) & (px[:, 1] >= 0) & (px[:, 1] < size[1])
     hit = mask[px[inside, 1], px[inside, 0]]
     assert inside.mean() > 0.9 and hit.mean() > 0.97
+
+
+def test_z_up_data_stand_upright(gl):
+    from rtedit.motion import quaternion as quat
+    from rtedit.render.tracks import MotionTrack
+    walk = generate("walk", cycles=1)
+    tilt = quat.about_axis(np.full(walk.n_frames, np.pi / 2), np.array([1.0, 0.0, 0.0]))  # Y-up -> Z-up
+    rot = walk.rotations.copy()
+    rot[:, 0] = quat.mul(tilt, rot[:, 0])
+    z_up = walk.replace(rotations=rot, translations=np.concatenate(
+        [quat.rotate(tilt[:, None], walk.translations[:, :1]), walk.translations[:, 1:]], axis=1))
+    a = MotionTrack(gl, walk).positions_at(10)
+    b = MotionTrack(gl, z_up, up="z").positions_at(10)
+    np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_overlay_keeps_motions_in_place(gl):
+    a, b = generate("walk", cycles=1), generate("sneak", cycles=1)
+    views = motions_view(gl, [a, b], SMALL, overlay=True)
+    np.testing.assert_allclose(views[0].tracks[0].positions_at(0)[0, [0, 2]], positions(a)[0, 0, [0, 2]], atol=1e-9)

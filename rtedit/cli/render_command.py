@@ -60,6 +60,7 @@ def add_render(sub) -> None:
     p.add_argument("--up", choices=["y", "z"], default="y", help="the data's up axis (default y)")
     p.add_argument("--no-ground", action="store_true")
     p.add_argument("--fixed-camera", action="store_true", help="do not follow the character")
+    p.add_argument("--overlay", action="store_true", help="draw several motions on top of each other")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
     p.add_argument("--force", action="store_true")
@@ -116,7 +117,7 @@ def run_render(args) -> int:
         views = component_grid(ctx, model, size, camera=args.camera, up=args.up, ground=ground)
     else:
         views = motions_view(ctx, items, size, labels=labels, camera=args.camera, up=args.up, ground=ground,
-                             follow=not args.fixed_camera)
+                             follow=not args.fixed_camera, overlay=args.overlay)
     for v in views:
         v.follow = v.follow and not args.fixed_camera
     frames = views[0].tracks[0]

@@ -18,12 +18,13 @@ def track_for(ctx, data, *, label: str = "", color=None, up: str = "y"):
 
 
 def motions_view(ctx, items: list, size: tuple[int, int], *, labels=None, camera: dict | None = None,
-                 up: str = "y", ground: bool = True, follow: bool = True) -> list[View]:
-    """One view of one or more motions standing side by side, labelled."""
+                 up: str = "y", ground: bool = True, follow: bool = True, overlay: bool = False) -> list[View]:
+    """One view of one or more motions, labelled: side by side, or overlaid where they are."""
     labels = labels or [""] * len(items)
     tracks = [track_for(ctx, d, label=l, color=COLOURS[i % len(COLOURS)], up=up)
               for i, (d, l) in enumerate(zip(items, labels))]
-    arrange_side_by_side(tracks)
+    if not overlay:
+        arrange_side_by_side(tracks)
     cam = frame_view(tracks, size, **(camera or {}))
     return [View(tracks, cam, (0, 0) + tuple(size), follow=follow, ground=ground)]
 
