@@ -30,18 +30,8 @@ def run_info(args) -> int:
     return 0
 
 
-def add_demo(sub) -> None:
-    p = sub.add_parser("demo", help="generate the built-in walk, run and sneak and write them as BVH")
-    p.add_argument("--out", default="rtedit-demo", metavar="DIR",
-                   help="folder for walk.bvh, run.bvh, sneak.bvh (default: ./rtedit-demo)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--cycles", type=int, default=3, help="gait cycles per clip (default 3)")
-    p.add_argument("--force", action="store_true", help="overwrite existing files")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(run=run_demo)
-
-
-def run_demo(args) -> int:
+def run_demo_files(args) -> int:
+    """``rtedit demo --out DIR``: the built-in clips as BVH files, with their figures."""
     from pathlib import Path
 
     from rtedit.errors import RteditError
@@ -70,9 +60,9 @@ def run_demo(args) -> int:
     return 0
 
 
-def _method_commands():
-    from rtedit.cli import method_commands, render_command
-    return method_commands.REGISTRY + render_command.REGISTRY
+def _other_commands():
+    from rtedit.cli import app_commands, method_commands, render_command
+    return app_commands.REGISTRY + method_commands.REGISTRY + render_command.REGISTRY
 
 
-REGISTRY = [add_info, add_demo, *_method_commands()]
+REGISTRY = [add_info, *_other_commands()]

@@ -90,6 +90,7 @@ class TransferResult:
     finished: Finished
     warp: np.ndarray
     figures: dict
+    sources: np.ndarray = None
 
     def summary(self) -> dict:
         """JSON-ready figures (components 1-based, as the CLI prints them)."""
@@ -126,14 +127,36 @@ def posture(motion_or_points, skeleton=None) -> dict:
     return {"trunk_lean": float(trunk_lean(skeleton, p).mean()), "knee_flexion": float(knee_flexion(skeleton, p).mean())}
 
 
-def stylise(model: MotionICA, spec: TransferSpec, edited=None) -> TransferResult:
-    """Transfer from the second joined clip onto the first of a fitted joined model.
+@dataclass(frozen=True, eq=False)
+class Transferred:
+    """The transfer in feature space, before post-processing.
 
-    Parameters
+    Attributes
     ----------
-    edited : EditResult, optional
-        Sources and features after an edit stack; default the model's own.
+    sources : ndarray of shape (n_frames, k)
+        ``u'`` on the kept timeline: the base's sources with the style
+        component(s) replaced (the editor plays these with live weights).
+    x : ndarray of shape (n_frames, n_dims)
+        The stylised features.
+    reference : Motion
+        The prepared base on the kept timeline.
+    turned_by : ndarray of shape (n_frames,)
+    components : tuple
+    scores : ndarray of shape (k,)
+    warp : ndarray of shape (n_frames,)
     """
+
+    sources: np.ndarray
+    x: np.ndarray
+    reference: Motion
+    turned_by: np.ndarray
+    components: tuple
+    scores: np.ndarray
+    warp: np.ndarray
+
+
+def transferred(model: MotionICA, spec: TransferSpec, edited=None) -> Transferred:
+    """Split, align and replace (6.8) on a fitted joined model; no post-processing."""
     fd = model.data_
     if len(fd.clips) < 2:
         raise EditError("style transfer needs a model of two joined motions")
@@ -171,21 +194,35 @@ def stylise(model: MotionICA, spec: TransferSpec, edited=None) -> TransferResult
     u_new = ua.copy()
     u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])
     x_new = model.inverse_transform(u_new) if spec.pure else xa + (u_new - ua) @ mix.T
-    points = _positions_of(fd.representation, x_new, reference)
-    fin = finish(points, reference, spec.post)
+    return Transferred(u_new, x_new, reference, turned_by, tuple(comps), scores, warp_map)
+
+
+def stylise(model: MotionICA, spec: TransferSpec, edited=None) -> TransferResult:
+    """Transfer from the second joined clip onto the first of a fitted joined model, post-processed.
+
+    Parameters
+    ----------
+    edited : EditResult, optional
+        Sources and features after an edit stack; default the model's own.
+    """
+    fd = model.data_
+    t = transferred(model, spec, edited)
+    clip_a, clip_b = fd.clips[0], fd.clips[1]
+    points = _positions_of(fd.representation, t.x, t.reference)
+    fin = finish(points, t.reference, spec.post)
     if spec.timing == "base":
         out = to_file_frame(fin.motion, clip_a)
     else:
-        out = facing_mod.turn(fin.motion, -turned_by, pivot=reference.root_positions[0]).replace(
+        out = facing_mod.turn(fin.motion, -t.turned_by, pivot=t.reference.root_positions[0]).replace(
             skeleton=clip_a.original.skeleton)
-    sk = reference.skeleton
+    sk = t.reference.skeleton
     figures = {"base": posture(positions(clip_a.motion), sk), "style": posture(positions(clip_b.motion), sk),
                "result": posture(fin.points, sk)}
     for key in ("trunk_lean", "knee_flexion"):
         gap = figures["style"][key] - figures["base"][key]
         figures.setdefault("moved_share", {})[key] = (
             float((figures["result"][key] - figures["base"][key]) / gap) if abs(gap) > 1e-9 else 0.0)
-    return TransferResult(out, model, tuple(comps), scores, fin, warp_map, figures)
+    return TransferResult(out, model, t.components, t.scores, fin, t.warp, figures, t.sources)
 
 
 def transfer(base: Motion, style: Motion, *, k: int = 5, seed: int = 0, spec: TransferSpec = TransferSpec(),

@@ -132,17 +132,22 @@ class ModelTrack(Track):
         (skeletons); off for the pure reconstruction.
     sources : ndarray of shape (n_frames, k), optional
         Sources to play (edited ones); default the model's.
+    frames : (start, stop), optional
+        Play only these rows of the model (one clip of a joined model);
+        ``sources`` then covers just those rows.
     """
 
     def __init__(self, ctx, model, *, components=None, weights=None, offsets=None, keep_residual: bool = False,
-                 sources=None, label: str = "", color=None, up: str = "y", point_size: float | None = None):
+                 sources=None, frames=None, label: str = "", color=None, up: str = "y",
+                 point_size: float | None = None):
         fd = model.data_
         if fd.representation not in ("points", "markers"):
             raise ValueError(f"the GPU path draws point-based models, not {fd.representation!r}")
         self.model = model
         self.up = up
         self.k = model.n_components_
-        self.sources = model.sources_ if sources is None else np.asarray(sources)
+        rows = slice(*(frames or (0, fd.n_frames)))
+        self.sources = model.sources_[rows] if sources is None else np.asarray(sources)
         self.n_frames, self.fps = self.sources.shape[0], fd.fps
         self.weights = np.ones(self.k) if weights is None else np.asarray(weights, dtype=np.float64)
         self.offsets = np.zeros(self.k) if offsets is None else np.asarray(offsets, dtype=np.float64)
@@ -153,12 +158,12 @@ class ModelTrack(Track):
         mixing = model.mixing_.reshape(n_points, 3, self.k)
         residual = None
         if keep_residual:
-            residual = (fd.x - model.reconstruction()).reshape(-1, n_points, 3)
+            residual = (fd.x - model.reconstruction())[rows].reshape(-1, n_points, 3)
         self.residual = residual
         recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
         if fd.representation == "points":
             ref = fd.reference
-            self.root = ref.root_positions * np.array([1.0, 0.0, 1.0])
+            self.root = ref.root_positions[rows] * np.array([1.0, 0.0, 1.0])
             joints, parents, sides, head = skeleton_topology(ref.skeleton)
             self.layer = SkeletonLayer(recon, parents, sides, height(ref.skeleton),
                                        PALETTE["component"] if color is None else np.asarray(color), head, label)

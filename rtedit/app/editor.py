@@ -1,0 +1,623 @@
+"""The interactive editor: a hello_imgui window on GLFW with dockable panels.
+
+The app owns the window; the ModernGL renderer draws the 3-D views into
+offscreen targets shown as ImGui images. Panels are plain functions of the
+:class:`~rtedit.app.session.Session`. The dock layout is remembered in the
+user's state folder (``$XDG_STATE_HOME/rtedit``).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from rtedit.app.session import Session, recovery_path, state_folder
+from rtedit.edit.postprocess import PostOptions
+from rtedit.edit.transfer import TransferSpec
+from rtedit.errors import RteditError
+
+
+class EditorApp:
+    """The GUI around one session: views, panels, shortcuts, and probes for GUI tests."""
+
+    def __init__(self, session: Session):
+        self.session = session
+        self.ctx = None
+        self.renderer = None
+        self.scenes = None
+        self.main = None          # FrameRenderer of the main view
+        self.grid = None          # FrameRenderer of the component grid
+        self.frames = 0
+        self.fps_times: list[float] = []
+        self.slider_before = None
+        self.open_path = ""
+        self.save_path = ""
+        self.export_path = ""
+        self.camera_delta = [0.0, 0.0, 1.0]   # yaw, pitch, zoom of the main view
+        self.probe: dict = {}      # filled on the GL thread each frame, read by GUI tests
+        self.recovery_offered = recovery_path().exists()
+        self.quit = False
+
+    # ----- GL -----------------------------------------------------------------------------------
+    def post_init(self) -> None:
+        from rtedit.render.context import attach_context
+        from rtedit.render.renderer import Renderer
+        from rtedit.app.scenes import EditorScenes
+        self.ctx = attach_context()
+        self.renderer = Renderer(self.ctx)
+        self.scenes = EditorScenes(self.ctx, self.session, self.renderer)
+
+    def _target(self, attr: str, size):
+        from rtedit.render.compose import FrameRenderer
+        size = (max(64, int(size[0]) // 8 * 8), max(64, int(size[1]) // 8 * 8))
+        fr = getattr(self, attr)
+        if fr is None or fr.size != size:
+            if fr is not None:
+                fr.release()
+            fr = FrameRenderer(self.ctx, size, self.renderer)
+            setattr(self, attr, fr)
+        return fr
+
+    # ----- frame ----------------------------------------------------------------------------------
+    def pre_new_frame(self) -> None:
+        s = self.session
+        s.poll()
+        from imgui_bundle import imgui
+        dt = imgui.get_io().delta_time if self.frames else 0.0
+        pb = s.playback
+        duration = self.duration()
+        if pb.playing and duration > 0:
+            pb.time += dt * pb.speed
+            if pb.time > duration:
+                pb.time = pb.time % duration if pb.loop else duration
+                pb.playing = pb.playing and pb.loop
+            if pb.animate_amount and s.state.transfer is not None:
+                lam = 0.5 - 0.5 * np.cos(2 * np.pi * pb.time / max(duration, 1e-6))
+                s.state = replace(s.state, amount=float(lam))
+        self.frames += 1
+        self.fps_times.append(time.perf_counter())
+        self.fps_times = self.fps_times[-60:]
+
+    def duration(self) -> float:
+        s = self.session
+        if s.results.model is not None:
+            a0, a1 = s.results.model.data_.frame_ranges[0]
+            return (a1 - a0 - 1) / s.results.model.data_.fps
+        if s.motions:
+            return s.motions[0].duration
+        return 0.0
+
+    def fps(self) -> float:
+        t = self.fps_times
+        return (len(t) - 1) / (t[-1] - t[0]) if len(t) > 2 and t[-1] > t[0] else 0.0
+
+    # ----- panels ---------------------------------------------------------------------------------
+    def main_view(self) -> None:
+        from imgui_bundle import imgui
+        avail = imgui.get_content_region_avail()
+        size = (avail.x, max(avail.y - 24, 64))
+        fr = self._target("main", size)
+        grid_size = self.grid.size if self.grid else (640, 360)
+        self.scenes.update(fr.size, grid_size)
+        views = self.scenes.main_views(fr.size)
+        s = self.session
+        status = "no motion open" if not views else (
+            "result: processed (what Export writes)" if s.processed_is_current else
+            "result: PREVIEW, unprocessed (post-processing is running)" if s.working else "result: preview")
+        imgui.text(f"{status}   {self.fps():5.1f} fps" + (f"   {s.busy}..." if s.busy else ""))
+        if not views:
+            return
+        from rtedit.render.camera import Camera
+        cam = self.scenes.main_camera
+        views[0].camera = Camera(cam.target, cam.distance * self.camera_delta[2], cam.yaw + self.camera_delta[0],
+                                 float(np.clip(cam.pitch + self.camera_delta[1], -80, 80)), cam.fov)
+        fr.draw(views, s.playback.time)
+        fr.target.resolve()
+        self._restore_gl()
+        origin = imgui.get_cursor_screen_pos()
+        self._show(fr, "main view image")
+        self._labels(views, origin, fr.size)
+        if imgui.is_item_hovered():
+            io = imgui.get_io()
+            if imgui.is_mouse_dragging(imgui.MouseButton_.left):
+                self.camera_delta[0] -= io.mouse_delta.x * 0.3
+                self.camera_delta[1] += io.mouse_delta.y * 0.3
+            if io.mouse_wheel:
+                self.camera_delta[2] *= 0.9 ** io.mouse_wheel
+        self._probe_main(fr, views)
+
+    def _labels(self, views, origin, size) -> None:
+        """Character labels over the main view, at the projected top of each character."""
+        from imgui_bundle import imgui
+        draw = imgui.get_window_draw_list()
+        cam = getattr(views[0], "_camera_now", views[0].camera)
+        for tr in views[0].tracks:
+            label = tr.layer.label
+            top = tr.positions_at(getattr(tr, "current", 0.0))
+            x, y = cam.project(top[np.argmax(top[:, 1])][None], *size)[0]
+            width = imgui.calc_text_size(label).x
+            draw.add_text(imgui.ImVec2(origin.x + x - width / 2, origin.y + y - 28), 0xFFEEEEEE, label)
+
+    def _restore_gl(self) -> None:
+        """Give the window's framebuffer and state back to ImGui after an offscreen draw."""
+        self.ctx.screen.use()
+        self.ctx.disable(self.renderer.moderngl.DEPTH_TEST)
+
+    def _show(self, fr, label: str) -> None:
+        from imgui_bundle import imgui
+        imgui.image(imgui.ImTextureRef(fr.target.texture.glo), imgui.ImVec2(*fr.size),
+                    imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
+
+    def _probe_main(self, fr, views) -> None:
+        """GL-thread read-backs for GUI tests (the test thread cannot make GL calls)."""
+        if not self.probe.get("enabled"):
+            return
+        fr.target.resolved.use()
+        img = np.frombuffer(fr.target.resolved.read(components=3, alignment=1), np.uint8)
+        self.probe["main_pixels"] = img.reshape(fr.size[1], fr.size[0], 3)[::-1].copy()
+        self.probe["frame"] = self.frames
+        preview = self.scenes.preview
+        if preview is not None:
+            t = min(self.session.playback.time * preview.fps, preview.n_frames - 1)
+            preview.set_frame(t)
+            self.probe["preview_gpu"] = self.renderer.capture(preview.layer.recon)
+            self.probe["preview_cpu"] = preview.positions_at(t)
+            self.probe["screen_result"] = views[0]._camera_now.project(self.probe["preview_gpu"], *fr.size)
+        self._restore_gl()
+
+    def grid_view(self) -> None:
+        from imgui_bundle import imgui
+        avail = imgui.get_content_region_avail()
+        fr = self._target("grid", (avail.x, avail.y))
+        s = self.session
+        if s.results.model is None:
+            imgui.text("decomposing..." if s.working else "open a motion to see its components")
+            return
+        self.scenes.update(self.main.size if self.main else (640, 360), fr.size)
+        if not self.scenes.grid:
+            imgui.text("the grid shows point-based models (points or markers)")
+            return
+        fr.draw(self.scenes.grid, s.playback.time)
+        fr.target.resolve()
+        self._restore_gl()
+        origin = imgui.get_cursor_screen_pos()
+        self._show(fr, "grid image")
+        if imgui.is_item_hovered():
+            mouse = imgui.get_io().mouse_pos
+            x, y = mouse.x - origin.x, mouse.y - origin.y
+            for i, v in enumerate(self.scenes.grid):
+                vx, vy, vw, vh = v.viewport
+                if vx <= x < vx + vw and vy <= y < vy + vh:
+                    k = s.results.model.n_components_
+                    if i < k:
+                        score = "" if s.results.scores is None else f", style score {s.results.scores[i]:.2f}"
+                        imgui.set_tooltip(f"component {i + 1}: {100 * s.results.model.explained_variance_[i]:.1f} % "
+                                          f"of the variance{score}\nclick to select")
+                        if imgui.is_mouse_clicked(imgui.MouseButton_.left):
+                            s.selected = i
+                    else:
+                        imgui.set_tooltip("reconstruction from all components")
+
+    def weights_panel(self) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        k = len(s.state.weights)
+        if not k:
+            imgui.text("no decomposition yet")
+            return
+        suggested = s.suggested_components()
+        for i in range(k):
+            imgui.push_id(f"c{i}")
+            mark = "  (style)" if i in suggested else ""
+            sel = " <" if s.selected == i else ""
+            imgui.text(f"component {i + 1}{mark}{sel}")
+            w = list(s.state.weights)
+            o = list(s.state.offsets)
+            imgui.set_next_item_width(160)
+            changed, w[i] = imgui.slider_float(f"scale {i + 1}", w[i], 0.0, 2.0)
+            self._slider_edit(changed, weights=w)
+            imgui.same_line()
+            imgui.set_next_item_width(160)
+            changed, o[i] = imgui.slider_float(f"offset {i + 1}", o[i], -3.0, 3.0)
+            self._slider_edit(changed, offsets=o)
+            imgui.same_line()
+            if imgui.button(f"mute {i + 1}"):
+                s.set_weight(i, 0.0 if s.state.weights[i] != 0.0 else 1.0)
+            imgui.same_line()
+            if imgui.button(f"solo {i + 1}"):
+                s.apply(replace(s.state, weights=tuple(1.0 if j == i else 0.0 for j in range(k))))
+            imgui.same_line()
+            if imgui.button(f"reset {i + 1}"):
+                w2, o2 = list(s.state.weights), list(s.state.offsets)
+                w2[i], o2[i] = 1.0, 0.0
+                s.apply(replace(s.state, weights=tuple(w2), offsets=tuple(o2)))
+            imgui.pop_id()
+
+    def _slider_edit(self, changed: bool, **values) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        if imgui.is_item_activated():
+            self.slider_before = s.state
+        if changed:
+            if self.slider_before is None:
+                self.slider_before = s.state
+            s.set_live(**values)
+        if imgui.is_item_deactivated_after_edit() and self.slider_before is not None:
+            s.commit(self.slider_before)
+            self.slider_before = None
+
+    def timeline_panel(self) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        pb = s.playback
+        duration = self.duration()
+        fps = s.results.model.data_.fps if s.results.model is not None else (s.motions[0].fps if s.motions else 30)
+        n = int(round(duration * fps)) + 1
+        if imgui.button("pause" if pb.playing else "play"):
+            pb.playing = not pb.playing
+        imgui.same_line()
+        if imgui.button("<"):
+            self.step(-1)
+        imgui.same_line()
+        if imgui.button(">"):
+            self.step(1)
+        imgui.same_line()
+        _, pb.loop = imgui.checkbox("loop", pb.loop)
+        imgui.same_line()
+        imgui.set_next_item_width(120)
+        _, pb.speed = imgui.slider_float("speed", pb.speed, 0.1, 2.0)
+        imgui.same_line()
+        imgui.text(f"frame {int(round(pb.time * fps))} / {max(n - 1, 0)}   {pb.time:6.2f} s")
+        imgui.set_next_item_width(-1)
+        changed, frame = imgui.slider_int("##frame", int(round(pb.time * fps)), 0, max(n - 1, 0))
+        if changed:
+            pb.time = frame / fps
+            pb.playing = False
+
+    def step(self, frames: int) -> None:
+        s = self.session
+        fps = s.results.model.data_.fps if s.results.model is not None else 30.0
+        s.playback.playing = False
+        s.playback.time = float(np.clip(s.playback.time + frames / fps, 0, self.duration()))
+
+    def curves_panel(self) -> None:
+        from imgui_bundle import imgui, implot
+        s = self.session
+        model = s.results.model
+        if model is None:
+            return
+        u = model.sources_
+        avail = imgui.get_content_region_avail()
+        if implot.begin_plot("components u_i(t)", imgui.ImVec2(avail.x, max(avail.y - 28, 80))):
+            implot.setup_axes("frame", "u")
+            for c, (a, b) in enumerate(model.data_.frame_ranges):
+                implot.plot_inf_lines(f"{model.data_.names[c]} {a}:{b}", np.array([a, b], dtype=np.float64))
+            for i in range(u.shape[1]):
+                implot.plot_line(f"u{i + 1}", np.ascontiguousarray(u[:, i]))
+            frame = s.playback.time * model.data_.fps
+            implot.plot_inf_lines("playhead", np.array([frame]))
+            if s.range is not None:
+                a, b = s.range
+                ch_a, a, *_ = _drag_x(implot, 1, float(a))
+                ch_b, b, *_ = _drag_x(implot, 2, float(b))
+                if ch_a or ch_b:
+                    lo, hi = sorted((int(round(a)), int(round(b))))
+                    s.range = (max(0, lo), max(lo + 1, hi))
+            implot.end_plot()
+        use, _ = imgui.checkbox("limit edits to a frame range (drag the two lines)", s.range is not None)
+        if use and s.range is None:
+            a0, a1 = model.data_.frame_ranges[0]
+            s.range = (a0 + (a1 - a0) // 4, a0 + 3 * (a1 - a0) // 4)
+        elif not use and imgui.is_item_clicked():
+            s.range = None
+        if s.range is not None:
+            imgui.same_line()
+            imgui.text(f"{s.range[0]}:{s.range[1]}")
+
+    def transfer_panel(self) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        model = s.results.model
+        if model is None or len(model.data_.frame_ranges) < 2:
+            imgui.text_wrapped("Open two motions (A, the base, and B, the style) to transfer style from B onto A.")
+            return
+        spec = s.state.transfer or TransferSpec()
+        comps = spec.components if spec.components != "auto" else s.suggested_components()
+        imgui.text("style component(s):")
+        new = list(comps)
+        for i in range(model.n_components_):
+            imgui.same_line()
+            score = s.results.scores[i] if s.results.scores is not None else 0.0
+            on, _ = imgui.checkbox(f"{i + 1}##style", i in comps)
+            if imgui.is_item_hovered():
+                imgui.set_tooltip(f"style score {score:.2f}")
+            if on != (i in comps):
+                new = [c for c in new if c != i] if not on else sorted(set(new) | {i})
+        from rtedit.edit.align import dof_choices
+        choices = dof_choices(model.data_.clips[0].motion)
+        imgui.set_next_item_width(220)
+        if imgui.begin_combo("time-warp DOF", spec.align_dof):
+            for c in choices:
+                if imgui.selectable(c, c == spec.align_dof)[0]:
+                    spec = replace(spec, align_dof=c)
+            imgui.end_combo()
+        if imgui.radio_button("base timing", spec.timing == "base"):
+            spec = replace(spec, timing="base")
+        imgui.same_line()
+        if imgui.radio_button("style timing", spec.timing == "style"):
+            spec = replace(spec, timing="style")
+        post = spec.post
+        ch1, f = imgui.checkbox("low-pass filter", post.filter)
+        imgui.same_line()
+        imgui.set_next_item_width(100)
+        ch2, cutoff = imgui.slider_float("cutoff Hz", post.cutoff, 1.0, 20.0)
+        ch3, bl = imgui.checkbox("restore bone lengths", post.bone_lengths)
+        imgui.same_line()
+        ch4, ik = imgui.checkbox("foot clean-up (IK)", post.foot_ik)
+        frames = s.range if s.range is not None else None
+        candidate = replace(spec, components=tuple(new) if new else "auto", frames=frames,
+                            post=PostOptions(f, cutoff, bl, ik))
+        if s.state.transfer is None:
+            if imgui.button("Transfer style B -> A"):
+                s.set_transfer(candidate)
+        else:
+            if candidate != s.state.transfer and not imgui.is_any_item_active():
+                s.set_transfer(candidate)
+            if imgui.button("Remove transfer"):
+                s.set_transfer(None)
+        imgui.separator()
+        imgui.set_next_item_width(240)
+        changed, lam = imgui.slider_float("lambda (original -> stylised)", s.state.amount, 0.0, 1.0)
+        if imgui.is_item_activated():
+            self.slider_before = s.state
+        if changed:
+            s.state = replace(s.state, amount=float(lam))
+        if imgui.is_item_deactivated_after_edit() and self.slider_before is not None:
+            s.commit(self.slider_before)
+            self.slider_before = None
+        imgui.same_line()
+        _, s.playback.animate_amount = imgui.checkbox("animate", s.playback.animate_amount)
+        if s.results.transfer is not None:
+            fig = s.results.transfer.figures
+            imgui.text(f"trunk lean {fig['base']['trunk_lean']:.1f} -> {fig['result']['trunk_lean']:.1f} deg "
+                       f"(B {fig['style']['trunk_lean']:.1f}); knee {fig['base']['knee_flexion']:.1f} -> "
+                       f"{fig['result']['knee_flexion']:.1f} (B {fig['style']['knee_flexion']:.1f})")
+
+    def stack_panel(self) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        if imgui.button("Undo"):
+            s.undo()
+        imgui.same_line()
+        if imgui.button("Redo"):
+            s.redo()
+        imgui.same_line()
+        imgui.text(f"{len(s.undo_stack)} undo, {len(s.redo_stack)} redo")
+        records = s.state.edit_records()
+        if not records and s.state.transfer is None:
+            imgui.text("no edits: the result is the input")
+        for r in records:
+            d = r.to_dict()
+            comp = f" component {d['component'] + 1}" if "component" in d else ""
+            rest = ", ".join(f"{k} {v}" for k, v in d.items() if k not in ("op", "component") and v is not None)
+            imgui.bullet_text(f"{d['op']}{comp}: {rest}")
+        if s.state.transfer is not None:
+            t = s.state.transfer
+            comps = t.components if t.components == "auto" else ",".join(str(c + 1) for c in t.components)
+            imgui.bullet_text(f"transfer B -> A: components {comps}, {t.align_dof}, {t.timing} timing, "
+                              f"lambda {s.state.amount:.2f}")
+        imgui.separator()
+        sel = s.selected
+        if sel is not None and s.range is not None:
+            from rtedit.edit.operations import Replace, Scale
+            a, b = s.range
+            if imgui.button(f"zero component {sel + 1} in {a}:{b}"):
+                s.push_record(Scale(sel, 0.0, (a, b)))
+            imgui.same_line()
+            if imgui.button(f"copy {a}:{b} of component {sel + 1} to the playhead"):
+                fps = s.results.model.data_.fps
+                s.push_record(Replace(sel, (a, b), int(s.playback.time * fps)))
+        elif sel is None:
+            imgui.text_disabled("click a cell of the component grid to select a component")
+        imgui.separator()
+        k = s.settings["n_components"]
+        imgui.set_next_item_width(120)
+        _, k = imgui.slider_int("components", k, 1, 12)
+        imgui.same_line()
+        imgui.set_next_item_width(100)
+        _, seed = imgui.input_int("seed", s.settings["seed"])
+        if k != s.settings["n_components"] or seed != s.settings["seed"]:
+            s.settings.update(n_components=k, seed=seed)
+        imgui.same_line()
+        if imgui.button("Re-decompose"):
+            s.decompose()
+
+    def file_panel(self) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        imgui.set_next_item_width(-120)
+        _, self.open_path = imgui.input_text("##open", self.open_path)
+        imgui.same_line()
+        if imgui.button("Open files"):
+            paths = [p for p in self.open_path.replace(";", ",").split(",") if p.strip()]
+            s.open_files([p.strip() for p in paths])
+        if imgui.button("Browse..."):
+            self._dialog_open()
+        imgui.separator()
+        imgui.set_next_item_width(-120)
+        _, self.save_path = imgui.input_text("##project", self.save_path)
+        imgui.same_line()
+        if imgui.button("Save project"):
+            self._guard(lambda: s.save_project(self.save_path))
+        imgui.same_line()
+        if imgui.button("Load project"):
+            s.load_project(self.save_path)
+        imgui.set_next_item_width(-120)
+        _, self.export_path = imgui.input_text("##export", self.export_path)
+        imgui.same_line()
+        if imgui.button("Export"):
+            self._export()
+        for m in s.messages[-3:]:
+            imgui.text_disabled(m)
+
+    def _export(self) -> None:
+        s = self.session
+        path = self.export_path
+        if path.lower().endswith(".png") and self.main is not None:
+            from rtedit.render.encode import write_png
+            img = self.main.target.read()
+            self._guard(lambda: write_png(img, path, inputs=tuple(s.paths)))
+        else:
+            self._guard(lambda: s.export(path))
+
+    def _guard(self, fn) -> None:
+        try:
+            fn()
+        except RteditError as e:
+            self.session.report(str(e))
+
+    def _dialog_open(self) -> None:
+        try:
+            from imgui_bundle import portable_file_dialogs as pfd
+            result = pfd.open_file("Open motion", str(Path.cwd()), ["Motion files", "*.bvh *.npz *.c3d *.trc"],
+                                   pfd.opt.multiselect).result()
+        except Exception as e:  # no dialog backend (zenity, kdialog) on this system
+            self.session.report(f"file dialog unavailable ({e}); type the path instead")
+            return
+        if result:
+            self.session.open_files(list(result))
+
+    def errors_panel(self) -> None:
+        from imgui_bundle import imgui
+        s = self.session
+        if self.recovery_offered:
+            imgui.text_colored(imgui.ImVec4(1, 0.8, 0.3, 1), "rtedit did not close cleanly last time.")
+            if imgui.button("Recover the unsaved project"):
+                self.recovery_offered = False
+                s.load_project(str(recovery_path()))
+            imgui.same_line()
+            if imgui.button("Discard"):
+                self.recovery_offered = False
+                recovery_path().unlink(missing_ok=True)
+        if not s.errors:
+            imgui.text_disabled("no errors")
+            return
+        for e in s.errors[-8:]:
+            imgui.text_colored(imgui.ImVec4(1, 0.45, 0.4, 1), e)
+        if imgui.button("Clear"):
+            s.errors.clear()
+
+    def shortcuts(self) -> None:
+        from imgui_bundle import imgui
+        io = imgui.get_io()
+        if io.want_text_input:
+            return
+        s = self.session
+        if imgui.is_key_pressed(imgui.Key.space, False):
+            s.playback.playing = not s.playback.playing
+        if imgui.is_key_pressed(imgui.Key.left_arrow):
+            self.step(-1)
+        if imgui.is_key_pressed(imgui.Key.right_arrow):
+            self.step(1)
+        if imgui.is_key_pressed(imgui.Key.home, False):
+            s.playback.time = 0.0
+        if imgui.is_key_pressed(imgui.Key.end, False):
+            s.playback.time = self.duration()
+        if io.key_ctrl and imgui.is_key_pressed(imgui.Key.z, False):
+            s.redo() if io.key_shift else s.undo()
+
+    def gui(self) -> None:
+        self.shortcuts()
+
+
+def _drag_x(implot, ident: int, x: float):
+    from imgui_bundle import imgui
+    out = implot.drag_line_x(ident, x, imgui.ImVec4(1, 0.8, 0.2, 1), 2.0)
+    if isinstance(out, tuple):
+        return (out[0], out[1])
+    return (False, x)
+
+
+def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
+    from imgui_bundle import hello_imgui, imgui
+    params = hello_imgui.RunnerParams()
+    params.app_window_params.window_title = title
+    params.app_window_params.window_geometry.size = size
+    params.imgui_window_params.default_imgui_window_type = \
+        hello_imgui.DefaultImGuiWindowType.provide_full_screen_dock_space
+    params.imgui_window_params.enable_viewports = False
+    params.ini_folder_type = hello_imgui.IniFolderType.absolute_path
+    params.ini_filename = str(state_folder() / "layout.ini")
+    params.fps_idling.enable_idling = False
+    params.callbacks.post_init = app.post_init
+    params.callbacks.pre_new_frame = app.pre_new_frame
+    params.callbacks.show_gui = app.gui
+    params.callbacks.before_exit = app.session.close
+
+    def split(initial, new, direction, ratio):
+        return hello_imgui.DockingSplit(initial, new, direction, ratio)
+
+    params.docking_params.docking_splits = [
+        split("MainDockSpace", "BottomSpace", imgui.Dir.down, 0.30),
+        split("MainDockSpace", "RightSpace", imgui.Dir.right, 0.34),
+        split("RightSpace", "RightBottom", imgui.Dir.down, 0.50),
+        split("MainDockSpace", "GridSpace", imgui.Dir.right, 0.45),
+    ]
+
+    def window(label, space, fn):
+        return hello_imgui.DockableWindow(label, space, fn)
+
+    params.docking_params.dockable_windows = [
+        window("Main view", "MainDockSpace", app.main_view),
+        window("Components", "GridSpace", app.grid_view),
+        window("Weights", "RightSpace", app.weights_panel),
+        window("Edits", "RightBottom", app.stack_panel),
+        window("File", "RightBottom", app.file_panel),
+        window("Transfer", "RightBottom", app.transfer_panel),
+        window("Errors", "BottomSpace", app.errors_panel),
+        window("Curves", "BottomSpace", app.curves_panel),
+        window("Timeline", "BottomSpace", app.timeline_panel),
+    ]
+    return params
+
+
+def run(session: Session, *, test=None, size=(1600, 960)) -> EditorApp:
+    """Open the editor window on ``session`` (blocks until it closes).
+
+    Parameters
+    ----------
+    test : callable(test_context, app), optional
+        An ImGui Test Engine test, queued once the window is up; it runs off
+        the GL thread and reads what the GUI thread left in ``app.probe``.
+    """
+    from imgui_bundle import hello_imgui, imgui, immapp
+    app = EditorApp(session)
+    params = runner_params(app, size=size)
+    if test is not None:
+        params.use_imgui_test_engine = True
+        app.probe["enabled"] = True
+        queued = {"done": False}
+
+        def register():
+            engine = hello_imgui.get_imgui_test_engine()
+            t = imgui.test_engine.register_test(engine, "rtedit", "scenario")
+            t.test_func = lambda ctx: test(ctx, app)
+
+        base_pre = params.callbacks.pre_new_frame
+
+        def pre():
+            base_pre()
+            if not queued["done"] and app.frames > 5:
+                queued["done"] = True
+                imgui.test_engine.queue_tests(hello_imgui.get_imgui_test_engine(), imgui.test_engine.TestGroup.tests)
+
+        params.callbacks.register_tests = register
+        params.callbacks.pre_new_frame = pre
+    addons = immapp.AddOnsParams()
+    addons.with_implot = True
+    immapp.run(params, addons)
+    return app

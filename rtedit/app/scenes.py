@@ -1,0 +1,152 @@
+"""What the editor's 3-D views draw, kept in step with the session.
+
+Tracks are rebuilt only when the session's results change (a new model, a
+new processed result, new edit records); live weights and offsets are
+written into the GPU tracks in place each frame, so a slider change costs
+one small upload and shows on the next frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.edit.stack import EditStack
+from rtedit.render.compose import View, arrange_side_by_side, frame_view
+from rtedit.render.layers import PALETTE
+from rtedit.render.tracks import ModelTrack, MotionTrack
+from rtedit.render.views import COLOURS, component_grid
+
+
+class EditorScenes:
+    """Tracks and views of the main view and the component grid."""
+
+    def __init__(self, ctx, session, renderer):
+        self.ctx = ctx
+        self.session = session
+        self.renderer = renderer
+        self.version = -1
+        self.preview_key = None
+        self.inputs: list = []
+        self.preview: ModelTrack | None = None
+        self.processed: MotionTrack | None = None
+        self.processed_motion = None
+        self.grid: list[View] = []
+        self.grid_size = None
+        self.main_camera = None
+
+    # ----- rebuilding ------------------------------------------------------------------------
+    def update(self, main_size, grid_size) -> None:
+        s = self.session
+        if s.version != self.version:
+            self._rebuild_inputs()
+            self.grid = []
+            self.version = s.version
+        key = (s.state.records, s.state.transfer, s.state.amount, id(s.results.model))
+        if key != self.preview_key and s.results.model is not None:
+            self._rebuild_preview()
+            self.preview_key = key
+        if s.results.processed is not self.processed_motion:
+            self._rebuild_processed()
+        if s.results.model is not None and (not self.grid or grid_size != self.grid_size):
+            self._rebuild_grid(grid_size)
+        self._live_weights()
+        if self.main_camera is None and self.inputs:
+            tracks = self.inputs + ([self.preview] if self.preview else [])
+            self.main_camera = frame_view(tracks, main_size)
+
+    def _rebuild_inputs(self) -> None:
+        s = self.session
+        self._release(self.inputs)
+        self.inputs = [MotionTrack(self.ctx, m, label=f"{'AB'[i] if i < 2 else i + 1}: {n}", color=COLOURS[i % 2])
+                       for i, (m, n) in enumerate(zip(s.motions, s.names)) if hasattr(m, "skeleton")][:2]
+        self.main_camera = None
+
+    def _base_sources(self):
+        """Sources of the base clip after the non-weight records (and the transfer), for the GPU preview."""
+        s = self.session
+        model = s.results.model
+        (a0, a1) = model.data_.frame_ranges[0]
+        edited = EditStack(list(s.state.records)).replay(model)
+        if s.state.transfer is not None and len(model.data_.clips) >= 2 and s.state.transfer.timing == "base":
+            from dataclasses import replace
+
+            from rtedit.edit.transfer import transferred
+            return transferred(model, replace(s.state.transfer, amount=s.state.amount), edited).sources
+        return edited.sources[a0:a1]
+
+    def _rebuild_preview(self) -> None:
+        s = self.session
+        model = s.results.model
+        self._release([self.preview] if self.preview else [])
+        self.preview = None
+        if model.data_.representation != "points":
+            return
+        try:
+            sources = self._base_sources()
+        except Exception as e:  # a bad setting must not break drawing: report it
+            s.report(f"preview: {e}")
+            return
+        self.preview = ModelTrack(self.ctx, model, sources=sources, frames=model.data_.frame_ranges[0],
+                                  keep_residual=True, label="result (preview)", color=PALETTE["result"])
+        self._arrange()
+
+    def _rebuild_processed(self) -> None:
+        s = self.session
+        self._release([self.processed] if self.processed else [])
+        self.processed = None
+        self.processed_motion = s.results.processed
+        if self.processed_motion is not None and hasattr(self.processed_motion, "skeleton"):
+            self.processed = MotionTrack(self.ctx, self.processed_motion, label="result", color=PALETTE["result"])
+            self._arrange()
+
+    def _arrange(self) -> None:
+        result = self.preview or self.processed
+        tracks = self.inputs + ([result] if result else [])
+        arrange_side_by_side(tracks)
+        if self.preview and self.processed:
+            # Same root path as the preview: stand in the same slot.
+            shift = self.preview.positions_at(0).mean(0) - self.processed.positions_at(0).mean(0)
+            self.processed.place(self.processed.offset + shift * np.array([1.0, 0.0, 1.0]))
+
+    def _rebuild_grid(self, size) -> None:
+        s = self.session
+        model = s.results.model
+        for v in self.grid:
+            self._release(v.tracks)
+        self.grid = []
+        self.grid_size = size
+        if model.data_.representation not in ("points", "markers"):
+            return
+        edited = EditStack(list(s.state.records)).replay(model)
+        self.grid = component_grid(self.ctx, model, size, sources=edited.sources)
+
+    def _live_weights(self) -> None:
+        s = self.session
+        w = np.asarray(s.state.weights, dtype=np.float64)
+        o = np.asarray(s.state.offsets, dtype=np.float64)
+        if w.size == 0:
+            return
+        for tr in ([self.preview] if self.preview else []) + [v.tracks[0] for v in self.grid]:
+            if tr.weights.shape == w.shape:
+                tr.weights[:] = w
+                tr.offsets[:] = o
+
+    def _release(self, tracks) -> None:
+        for tr in tracks:
+            if tr is not None:
+                self.renderer.forget(tr.layer)
+                tr.layer.recon.release()
+
+    # ----- what to draw ----------------------------------------------------------------------
+    def result_track(self):
+        """The processed result when it matches the current edits, else the live preview."""
+        if self.session.processed_is_current and self.processed is not None:
+            return self.processed
+        return self.preview or self.processed
+
+    def main_views(self, size) -> list[View]:
+        result = self.result_track()
+        tracks = self.inputs + ([result] if result else [])
+        if not tracks or self.main_camera is None:
+            return []
+        return [View(tracks, self.main_camera, (0, 0) + tuple(size))]

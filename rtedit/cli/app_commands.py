@@ -1,0 +1,107 @@
+"""``rtedit demo`` and ``rtedit view``: the editor, or a rendered video where there is no display."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from rtedit.errors import RteditError
+
+
+def has_display() -> bool:
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def add_demo(sub) -> None:
+    p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing")
+    p.add_argument("--headless", metavar="OUT.mp4", nargs="?", const="rtedit-demo.mp4", default=None,
+                   help="render the demo to a video instead of opening the editor (default rtedit-demo.mp4)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write the built-in walk, run and sneak as BVH files into DIR and print their figures")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--cycles", type=int, default=3, help="gait cycles per clip (default 3)")
+    p.add_argument("--force", action="store_true", help="overwrite existing files")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=run_demo)
+
+
+def demo_session(seed: int = 0, cycles: int = 3):
+    """A session on the built-in walk and sneak, decomposed (k = 5), the style transferred."""
+    from rtedit.app.session import Session
+    from rtedit.edit.transfer import TransferSpec
+    from rtedit.synth import generate
+    session = Session()
+    session.open_motions([generate("walk", cycles=cycles, seed=seed), generate("sneak", cycles=cycles, seed=seed)],
+                         ["walk", "sneak"])
+    session.wait()
+    suggested = session.suggested_components()
+    session.selected = suggested[0] if suggested else None
+    session.apply(session.state.__class__(**{**session.state.__dict__, "transfer": TransferSpec()}),
+                  record_undo=False)
+    session.wait()
+    session.playback.playing = True
+    return session
+
+
+def run_demo(args) -> int:
+    if args.out is not None:
+        from rtedit.cli.commands import run_demo_files
+        return run_demo_files(args)
+    if args.headless is None and has_display():
+        from rtedit.app.editor import run
+        run(demo_session(args.seed, args.cycles))
+        return 0
+    out = args.headless or "rtedit-demo.mp4"
+    if args.headless is None:
+        print(f"rtedit: no display: rendering the demo to {out} instead", file=sys.stderr)
+    render_demo_video(demo_session(args.seed, args.cycles), out, force=args.force)
+    return 0
+
+
+def render_demo_video(session, path: str, *, force: bool = False) -> None:
+    """The demo's three characters (walk, sneak, sneaky walk) to a video, headless."""
+    import numpy as np
+
+    from rtedit.io.safe_write import check_output
+    from rtedit.render import encode
+    from rtedit.render.compose import FrameRenderer
+    from rtedit.render.context import headless_context
+    from rtedit.render.views import motions_view
+    kind = encode.output_format(path)
+    if kind == "png":
+        raise RteditError(f"{path}: the headless demo writes a video (.mp4 or .gif)")
+    check_output(path, force=force)
+    ctx = headless_context()
+    size = encode.DEFAULT_SIZE[kind]
+    items = session.motions[:2] + [session.results.processed]
+    views = motions_view(ctx, items, size, labels=["A: walk", "B: sneak", "A with the style of B"])
+    fps = encode.DEFAULT_FPS[kind]
+    duration = items[0].duration
+    count = int(np.floor(duration * fps + 1e-9)) + 1
+    fr = FrameRenderer(ctx, size, antialias="msaa")
+    try:
+        encode.write_video((fr.image(views, i / fps) for i in range(count)), count, path, fps, force=force)
+    finally:
+        fr.release()
+    session.close()
+
+
+def add_view(sub) -> None:
+    p = sub.add_parser("view", help="open the editor on motion files (two files: A, the base, and B, the style)")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.set_defaults(run=run_view)
+
+
+def run_view(args) -> int:
+    if not has_display():
+        raise RteditError("no display: the editor needs a window (use rtedit render to make images and video)")
+    from rtedit.app.editor import run
+    from rtedit.app.session import Session
+    session = Session()
+    if not session.open_files(args.files):
+        raise RteditError(session.errors[-1])
+    run(session)
+    return 0
+
+
+REGISTRY = [add_demo, add_view]

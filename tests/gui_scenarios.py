@@ -1,0 +1,195 @@
+"""GUI scenarios run in a real editor window (under Xvfb) by the ImGui Test Engine.
+
+Usage: python gui_scenarios.py SCENARIO WORKDIR  -> writes WORKDIR/SCENARIO.json
+
+The test functions run off the GL thread: they drive widgets by label and
+read what the GUI thread left in ``app.probe`` (pixels, captured positions).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from imgui_bundle import hello_imgui, imgui
+
+from rtedit.app.editor import run
+from rtedit.app.session import Session
+from rtedit.cli.app_commands import demo_session
+from rtedit.io.bvh_writer import write_bvh
+from rtedit.motion.kinematics import height
+from rtedit.synth import generate
+
+
+def wait_processed(ctx, app, frames=600):
+    for _ in range(frames):
+        ctx.yield_(1)
+        if app.session.processed_is_current and not app.session.working and "main_pixels" in app.probe:
+            return True
+    return False
+
+
+def show(ctx, window: str) -> None:
+    """Bring a docked panel's tab to the front (widgets in hidden tabs cannot be driven)."""
+    hello_imgui.get_runner_params().docking_params.dockable_window_of_name(window).focus_window_at_next_frame = True
+    ctx.yield_(2)
+    ctx.set_ref(window)
+
+
+def settle(ctx, app):
+    app.session.playback.playing = False
+    app.session.playback.time = 0.4
+    wait_processed(ctx, app)
+    ctx.yield_(3)
+
+
+def bbox_change(before, after, screen):
+    h, w = before.shape[:2]
+    x0, y0 = np.clip(screen.min(axis=0).astype(int) - 10, 0, [w - 1, h - 1])
+    x1, y1 = np.clip(screen.max(axis=0).astype(int) + 10, 0, [w - 1, h - 1])
+    region = np.abs(before[y0:y1, x0:x1].astype(int) - after[y0:y1, x0:x1].astype(int))
+    return float((region.max(axis=-1) > 30).mean())
+
+
+def scenario_weight(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    style = s.suggested_components()[0]
+    out["style"] = style
+    before = app.probe["main_pixels"].copy()
+    show(ctx, "Weights")
+    ctx.item_input_value(f"**/scale {style + 1}", 0.0)
+    for _ in range(2):
+        ctx.yield_(1)
+    out["weight_after"] = s.state.weights[style]
+    gpu, cpu = app.probe["preview_gpu"], app.probe["preview_cpu"]
+    sk = s.results.model.data_.reference.skeleton
+    out["gpu_cpu_error"] = float(np.abs(gpu - cpu).max() / height(sk))
+    # The CPU path computed here, independently of the track: E{x} + P A (w u' + o) + residual + root.
+    preview = app.scenes.preview
+    t = min(s.playback.time * preview.fps, preview.n_frames - 1)
+    w = np.array(s.state.weights)
+    i = int(round(t))
+    model = s.results.model
+    x = model.mean_ + model.mixing_ @ (w * preview.sources[i]) + (model.data_.x - model.reconstruction())[i]
+    root = model.data_.reference.root_positions[i] * np.array([1, 0, 1])
+    expected = x.reshape(-1, 3) + root + preview.offset
+    out["independent_error"] = float(np.abs(gpu - expected).max() / height(sk)) if abs(t - i) < 1e-9 else None
+    wait_processed(ctx, app)
+    ctx.yield_(3)
+    after = app.probe["main_pixels"]
+    out["bbox_changed_share"] = bbox_change(before, after, app.probe["screen_result"])
+
+
+def scenario_undo(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    initial = s.state
+    initial_rot = np.array(s.results.processed.rotations)
+    style = s.suggested_components()[0]
+    show(ctx, "Weights")
+    ctx.item_input_value(f"**/scale {style + 1}", 0.0)
+    wait_processed(ctx, app)
+    out["changed"] = s.state != initial and not np.array_equal(s.results.processed.rotations, initial_rot)
+    ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+    wait_processed(ctx, app)
+    out["state_restored"] = s.state == initial
+    out["motion_restored"] = bool(np.array_equal(s.results.processed.rotations, initial_rot))
+    ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.z)
+    wait_processed(ctx, app)
+    out["redo_weight"] = s.state.weights[style]
+
+
+def scenario_broken(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    model, motions = s.results.model, list(s.motions)
+    broken = WORKDIR / "broken.bvh"
+    broken.write_text("HIERARCHY\nROOT Hips\n{\n\tOFSET 0 0 0\n")
+    show(ctx, "File")
+    ctx.item_input_value("**/##open", str(broken))
+    ctx.item_click("**/Open files")
+    ctx.yield_(5)
+    out["errors"] = list(s.errors)
+    out["model_kept"] = s.results.model is model and all(a is b for a, b in zip(s.motions, motions))
+    out["still_drawing"] = app.probe.get("frame", 0) > 0
+
+
+def scenario_save(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    style = s.suggested_components()[0]
+    show(ctx, "Weights")
+    ctx.item_input_value(f"**/scale {style + 1}", 0.4)
+    wait_processed(ctx, app)
+    project = str(WORKDIR / "saved.json")
+    show(ctx, "File")
+    ctx.item_input_value("**/##project", project)
+    ctx.item_click("**/Save project")
+    ctx.yield_(3)
+    s.export(str(WORKDIR / "first.bvh"), force=True)
+    out["saved"] = Path(project).exists()
+
+
+def scenario_reopen(ctx, app, out):
+    s = app.session
+    wait_processed(ctx, app)
+    s.export(str(WORKDIR / "second.bvh"), force=True)
+    out["weights"] = list(s.state.weights)
+
+
+def scenario_demo(ctx, app, out):
+    s = app.session
+    t0 = s.playback.time
+    for _ in range(30):
+        ctx.yield_(1)
+    out["playing"] = s.playback.playing
+    out["advanced"] = s.playback.time > t0
+    out["characters"] = len(app.scenes.main_views((64, 64))[0].tracks)
+    out["transfer"] = s.state.transfer is not None
+    out["processed"] = s.processed_is_current
+    out["fps"] = app.fps()
+
+
+WORKDIR = Path(".")
+
+
+def main() -> None:
+    global WORKDIR
+    name, workdir = sys.argv[1], Path(sys.argv[2])
+    WORKDIR = workdir
+    out: dict = {}
+    if name in ("save", "reopen", "broken"):
+        paths = []
+        for style in ("walk", "sneak"):
+            p = workdir / f"{style}.bvh"
+            if not p.exists():
+                write_bvh(generate(style), p)
+            paths.append(str(p))
+        session = Session(autosave=False)
+        if name == "reopen":
+            session.load_project(str(workdir / "saved.json"))
+        else:
+            session.open_files(paths)
+            session.wait()
+            from rtedit.edit.transfer import TransferSpec
+            session.set_transfer(TransferSpec())
+            session.wait()
+    else:
+        session = demo_session()
+
+    def test(ctx, app):
+        try:
+            globals()[f"scenario_{name}"](ctx, app, out)
+        except Exception as e:  # reported to pytest through the JSON
+            out["exception"] = f"{type(e).__name__}: {e}"
+        hello_imgui.get_runner_params().app_shall_exit = True
+
+    run(session, test=test, size=(1280, 800))
+    (workdir / f"{name}.json").write_text(json.dumps(out, default=float))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,111 @@
+"""The real editor under Xvfb, driven by the ImGui Test Engine (no mocks).
+
+Each scenario runs ``gui_scenarios.py`` in its own process with a window on
+a virtual display that this module starts; the scenario drives widgets by
+label and records what it saw. Without Xvfb these tests skip (locally) or
+fail (with CI set).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import require
+
+SCRIPT = Path(__file__).parent / "gui_scenarios.py"
+
+
+@pytest.fixture(scope="module")
+def display():
+    xvfb = shutil.which("Xvfb")
+    require(xvfb is not None, "Xvfb is not installed (apt-get install xvfb)")
+    for number in range(91, 120):
+        if not Path(f"/tmp/.X11-unix/X{number}").exists() and not Path(f"/tmp/.X{number}-lock").exists():
+            break
+    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(100):
+        if Path(f"/tmp/.X11-unix/X{number}").exists():
+            break
+        time.sleep(0.05)
+    yield f":{number}"
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    return tmp_path_factory.mktemp("gui")
+
+
+def scenario(name: str, display: str, workdir: Path, state_home: Path) -> dict:
+    env = dict(os.environ, DISPLAY=display, XDG_STATE_HOME=str(state_home))
+    r = subprocess.run([sys.executable, str(SCRIPT), name, str(workdir)], env=env, capture_output=True, text=True,
+                       timeout=300)
+    out = workdir / f"{name}.json"
+    assert r.returncode == 0 and out.exists(), f"scenario {name} failed:\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
+    result = json.loads(out.read_text())
+    assert "exception" not in result, result["exception"]
+    return result
+
+
+def test_style_weight_to_zero_changes_pixels_and_matches_cpu(display, workdir, tmp_path):
+    r = scenario("weight", display, workdir, tmp_path)
+    assert r["weight_after"] == 0.0
+    assert r["gpu_cpu_error"] <= 1e-4 and r["independent_error"] <= 1e-4
+    assert r["bbox_changed_share"] > 0.02
+
+
+def test_undo_restores_the_exact_previous_state(display, workdir, tmp_path):
+    r = scenario("undo", display, workdir, tmp_path)
+    assert r["changed"] and r["state_restored"] and r["motion_restored"]
+    assert r["redo_weight"] == 0.0
+
+
+def test_broken_file_shows_its_error_and_keeps_the_project(display, workdir, tmp_path):
+    r = scenario("broken", display, workdir, tmp_path)
+    assert any(e.endswith("broken.bvh:4:2: expected 'OFFSET', found 'OFSET'") for e in r["errors"])
+    assert r["model_kept"] and r["still_drawing"]
+
+
+def test_save_quit_reopen_gives_the_identical_motion(display, workdir, tmp_path):
+    from rtedit.io.bvh_reader import read_bvh
+    assert scenario("save", display, workdir, tmp_path)["saved"]
+    reopened = scenario("reopen", display, workdir, tmp_path)
+    assert abs(reopened["weights"][1] - 0.4) < 1e-6 or 0.4 in [round(w, 6) for w in reopened["weights"]]
+    first, second = (workdir / "first.bvh").read_text(), (workdir / "second.bvh").read_text()
+    assert first == second
+    assert not np.allclose(read_bvh(workdir / "first.bvh").rotations, read_bvh(workdir / "walk.bvh").rotations)
+
+
+def test_demo_starts_with_the_result_playing(display, workdir, tmp_path):
+    r = scenario("demo", display, workdir, tmp_path)
+    assert r["playing"] and r["advanced"] and r["characters"] == 3 and r["transfer"] and r["processed"]
+
+
+def test_headless_demo_renders_a_video(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    out = tmp_path / "demo.mp4"
+    r = subprocess.run([sys.executable, "-m", "rtedit", "demo"], cwd=tmp_path, env=env, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip() == "rtedit: no display: rendering the demo to rtedit-demo.mp4 instead"
+    assert (tmp_path / "rtedit-demo.mp4").stat().st_size > 10_000
+    r = subprocess.run([sys.executable, "-m", "rtedit", "demo", "--headless", str(out)], env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and out.exists() and r.stderr == ""
+
+
+def test_view_without_display_is_one_line(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = subprocess.run([sys.executable, "-m", "rtedit", "view", "x.bvh"], env=env, capture_output=True, text=True)
+    assert r.returncode == 1 and r.stderr.startswith("rtedit: error: no display") and r.stderr.count("\n") == 1
