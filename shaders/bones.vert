@@ -1,5 +1,5 @@
 #version 430
-#include "joint_positions.glsl"
+#include "reconstruct.glsl"
 
 // A unit tapered cylinder along +Y (y in [0, 1]), instanced once per bone.
 in vec3 in_position;
@@ -15,8 +15,8 @@ out vec3 v_world;
 out vec3 v_color;
 
 void main() {
-    vec3 a = joint_position(in_joints.x);
-    vec3 b = joint_position(in_joints.y);
+    vec3 a = reconstruct(in_joints.x);
+    vec3 b = reconstruct(in_joints.y);
     vec3 axis = b - a;
     float len = length(axis);
     vec3 y = len > 1e-6 ? axis / len : vec3(0.0, 1.0, 0.0);

@@ -1,5 +1,5 @@
 #version 430
-#include "joint_positions.glsl"
+#include "reconstruct.glsl"
 
 // Joints as sphere impostors: a camera-facing quad per joint, ray-cast in the fragment stage.
 in vec2 in_corner;
@@ -17,7 +17,7 @@ flat out float v_radius;
 flat out vec3 v_color;
 
 void main() {
-    vec3 c = joint_position(in_joint);
+    vec3 c = reconstruct(in_joint);
     vec3 p = c + (camera_right * in_corner.x + camera_up * in_corner.y) * in_radius * 1.4;
     v_world = p;
     v_center = c;

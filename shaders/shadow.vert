@@ -1,5 +1,5 @@
 #version 430
-#include "joint_positions.glsl"
+#include "reconstruct.glsl"
 
 // A blob shadow on the ground under each joint: a unit quad, instanced per joint.
 in vec2 in_corner;
@@ -13,7 +13,7 @@ out vec2 v_uv;
 out float v_strength;
 
 void main() {
-    vec3 p = joint_position(in_joint);
+    vec3 p = reconstruct(in_joint);
     // World space is Y-up: the world matrix has already turned Z-up data.
     float height = max(p.y - ground_height, 0.0);
     float spread = in_radius * (1.0 + 0.35 * height / max(in_radius * 8.0, 1e-6));

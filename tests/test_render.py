@@ -195,3 +195,14 @@ def test_overlay_keeps_motions_in_place(gl):
     a, b = generate("walk", cycles=1), generate("sneak", cycles=1)
     views = motions_view(gl, [a, b], SMALL, overlay=True)
     np.testing.assert_allclose(views[0].tracks[0].positions_at(0)[0, [0, 2]], positions(a)[0, 0, [0, 2]], atol=1e-9)
+
+
+def test_camera_matrices_equal_pyrr():
+    import pyrr
+    from rtedit.render.camera import Camera
+    cam = Camera((1.0, 2.0, 3.0), 5.0, 33.0, 20.0, 35.0)
+    look = pyrr.matrix44.create_look_at(cam.position, np.array(cam.target), np.array([0.0, 1.0, 0.0]), dtype=np.float64)
+    proj = pyrr.matrix44.create_perspective_projection(35.0, 1.7, cam.distance * cam.near_share, cam.distance * 50,
+                                                       dtype=np.float64)
+    np.testing.assert_allclose(cam.view(), look, atol=1e-12)
+    np.testing.assert_allclose(cam.projection(1.7), proj, atol=1e-12)

@@ -41,6 +41,7 @@ class EditorApp:
         self.probe: dict = {}      # filled on the GL thread each frame, read by GUI tests
         self.recovery_offered = recovery_path().exists()
         self.quit = False
+        self.draw_views = True     # off only to measure the GUI's own cost (benchmarks)
 
     # ----- GL -----------------------------------------------------------------------------------
     def post_init(self) -> None:
@@ -109,7 +110,7 @@ class EditorApp:
             "result: processed (what Export writes)" if s.processed_is_current else
             "result: PREVIEW, unprocessed (post-processing is running)" if s.working else "result: preview")
         imgui.text(f"{status}   {self.fps():5.1f} fps" + (f"   {s.busy}..." if s.busy else ""))
-        if not views:
+        if not views or not self.draw_views:
             return
         from rtedit.render.camera import Camera
         cam = self.scenes.main_camera
@@ -180,6 +181,8 @@ class EditorApp:
         self.scenes.update(self.main.size if self.main else (640, 360), fr.size)
         if not self.scenes.grid:
             imgui.text("the grid shows point-based models (points or markers)")
+            return
+        if not self.draw_views:
             return
         fr.draw(self.scenes.grid, s.playback.time)
         fr.target.resolve()

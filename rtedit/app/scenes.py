@@ -145,8 +145,13 @@ class EditorScenes:
         return self.preview or self.processed
 
     def main_views(self, size) -> list[View]:
+        """The main view, kept between frames (it caches its floor and body size)."""
         result = self.result_track()
         tracks = self.inputs + ([result] if result else [])
         if not tracks or self.main_camera is None:
             return []
-        return [View(tracks, self.main_camera, (0, 0) + tuple(size))]
+        key = (tuple(id(t) for t in tracks), tuple(size))
+        if getattr(self, "_main_key", None) != key:
+            self._main_key = key
+            self._main_view = View(tracks, self.main_camera, (0, 0) + tuple(size))
+        return [self._main_view]

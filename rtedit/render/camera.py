@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-import pyrr
 
 PRESETS = {"three-quarter": (35.0, 12.0), "front": (0.0, 5.0), "side": (90.0, 5.0), "back": (180.0, 5.0),
            "top": (0.0, 80.0)}
@@ -33,13 +32,26 @@ class Camera:
         return np.asarray(self.target, dtype=np.float64) + offset
 
     def view(self) -> np.ndarray:
-        return pyrr.matrix44.create_look_at(self.position, np.asarray(self.target, dtype=np.float64),
-                                            np.array([0.0, 1.0, 0.0]), dtype=np.float64)
+        """Row-vector look-at matrix (pyrr's convention), computed directly: it runs every frame."""
+        eye = self.position
+        forward = np.asarray(self.target, dtype=np.float64) - eye
+        forward /= np.linalg.norm(forward)
+        side = np.cross(forward, [0.0, 1.0, 0.0])
+        side /= max(np.linalg.norm(side), 1e-12)
+        up = np.cross(side, forward)
+        m = np.eye(4)
+        m[:3, 0], m[:3, 1], m[:3, 2] = side, up, -forward
+        m[3, :3] = -eye @ m[:3, :3]
+        return m
 
     def projection(self, aspect: float) -> np.ndarray:
-        near = self.distance * self.near_share
-        return pyrr.matrix44.create_perspective_projection(self.fov, aspect, near, self.distance * 50.0,
-                                                           dtype=np.float64)
+        near, far = self.distance * self.near_share, self.distance * 50.0
+        f = 1.0 / np.tan(np.radians(self.fov) / 2)
+        m = np.zeros((4, 4))
+        m[0, 0], m[1, 1] = f / aspect, f
+        m[2, 2], m[2, 3] = (far + near) / (near - far), -1.0
+        m[3, 2] = 2 * far * near / (near - far)
+        return m
 
     def view_projection(self, aspect: float) -> np.ndarray:
         """Column-major for GL (pyrr's row-vector convention: ``p @ view @ proj``)."""

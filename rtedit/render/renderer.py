@@ -64,16 +64,18 @@ class Target:
         self.antialias = antialias
         self.samples = min(4, ctx.max_samples) if antialias == "msaa" else 0
         self.shaders = shaders or ShaderLibrary(ctx)
-        if self.samples:
-            color = ctx.renderbuffer(self.size, 4, samples=self.samples)
-        else:
-            color = self._scene_texture = ctx.texture(self.size, 4)
-            self._scene_texture.filter = (ctx.LINEAR, ctx.LINEAR)
-        self.msaa = ctx.framebuffer(color_attachments=[color],
-                                    depth_attachment=ctx.depth_renderbuffer(self.size, samples=self.samples))
         self.texture = ctx.texture(self.size, 4)
         self.texture.filter = (ctx.LINEAR, ctx.LINEAR)
-        self.resolved = ctx.framebuffer(color_attachments=[self.texture])
+        if self.samples:
+            color = ctx.renderbuffer(self.size, 4, samples=self.samples)
+        elif antialias == "fxaa":
+            color = self._scene_texture = ctx.texture(self.size, 4)
+            self._scene_texture.filter = (ctx.LINEAR, ctx.LINEAR)
+        else:
+            color = self.texture  # no antialiasing: draw straight into the displayed texture
+        depth = ctx.depth_renderbuffer(self.size, samples=self.samples)
+        self.msaa = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+        self.resolved = self.msaa if antialias == "none" else ctx.framebuffer(color_attachments=[self.texture])
         self._fxaa = None
 
     def resolve(self) -> None:
@@ -88,7 +90,7 @@ class Target:
             self._scene_texture.use(0)
             prog["image"].value = 0
             vao.render(vertices=3)
-        else:
+        elif self.antialias == "msaa":
             self.ctx.copy_framebuffer(self.resolved, self.msaa)
 
     def read(self) -> np.ndarray:
@@ -100,7 +102,7 @@ class Target:
     def release(self) -> None:
         if self._fxaa is not None:
             self._fxaa[1].release()
-        for obj in (self.msaa, self.resolved, self.texture):
+        for obj in {id(o): o for o in (self.msaa, self.resolved, self.texture)}.values():
             obj.release()
 
 
@@ -129,15 +131,11 @@ class Renderer:
             bone, joint = layer.instance_data()
             ctx = self.ctx
             bones, joints = ctx.buffer(bone.tobytes()), ctx.buffer(joint.tobytes())
-            positions = ctx.buffer(reserve=12 * layer.recon.n_points)
-            capture = self.shaders.program("capture.vert", varyings=("out_position",))
             bone_prog = self.shaders.program("bones.vert", "lit.frag")
             joint_prog = self.shaders.program("joints.vert", "sphere.frag")
             shadow_prog = self.shaders.program("shadow.vert", "shadow.frag")
             self._instances[key] = {
-                "layer": layer, "n_bones": len(bone), "n_joints": len(joint), "positions": positions,
-                "buffers": (bones, joints),
-                "capture": (capture, ctx.vertex_array(capture, [])),
+                "layer": layer, "n_bones": len(bone), "n_joints": len(joint), "buffers": (bones, joints),
                 "bones": (bone_prog, ctx.vertex_array(
                     bone_prog, [(self._cylinder[0], "3f 3f", "in_position", "in_normal"),
                                 (bones, "2i4 2f4 3f4/i", "in_joints", "in_radii", "in_color")],
@@ -151,21 +149,10 @@ class Renderer:
         return self._instances[key]
 
     def prepare(self, layers) -> None:
-        """Reconstruct every skeleton's joints once for this frame (transform feedback).
+        """Per-frame work before drawing: none is needed now that every vertex reconstructs its joints.
 
-        Done for all layers before any drawing: a transform-feedback pass
-        makes llvmpipe finish the draws queued before it.
+        Kept as the hook :class:`~rtedit.render.compose.FrameRenderer` calls once per frame.
         """
-        framebuffer = self.ctx.fbo
-        self._idle.use()
-        for layer in layers:
-            if isinstance(layer, SkeletonLayer):
-                gpu = self._skeleton_gpu(layer)
-                prog, vao = gpu["capture"]
-                layer.recon.bind(prog)
-                vao.transform(gpu["positions"], self.moderngl.POINTS, vertices=layer.recon.n_points)
-        if framebuffer is not None:
-            framebuffer.use()
 
     def idle(self) -> None:
         """Bind the renderer's own 1x1 framebuffer (before releasing a target that is bound)."""
@@ -175,10 +162,10 @@ class Renderer:
         """Release the GPU objects made for ``layer``."""
         gpu = self._instances.pop(id(layer), None)
         if gpu:
-            for name in ("capture", "bones", "joints", "shadows"):
+            for name in ("bones", "joints", "shadows"):
                 if gpu[name][1] is not None:
                     gpu[name][1].release()
-            for buf in gpu["buffers"] + (gpu["positions"],):
+            for buf in gpu["buffers"]:
                 buf.release()
 
     def render(self, scene: Scene, framebuffer, viewport: tuple[int, int, int, int] | None = None,
@@ -236,7 +223,7 @@ class Renderer:
     def _shadows(self, layer: SkeletonLayer, scene: Scene, vp: bytes) -> None:
         gpu = self._skeleton_gpu(layer)
         prog, vao = gpu["shadows"]
-        gpu["positions"].bind_to_storage_buffer(3)
+        layer.recon.bind(prog)
         prog["view_projection"].write(vp)
         prog["ground_height"].value = float(scene.ground_height)
         self.ctx.enable(self.moderngl.BLEND)
@@ -248,11 +235,11 @@ class Renderer:
 
     def _skeleton(self, layer: SkeletonLayer, vp: bytes, eye) -> None:
         gpu = self._skeleton_gpu(layer)
-        gpu["positions"].bind_to_storage_buffer(3)
         for name, count in (("bones", gpu["n_bones"]), ("joints", gpu["n_joints"])):
             prog, vao = gpu[name]
             if vao is None:
                 continue
+            layer.recon.bind(prog)
             prog["view_projection"].write(vp)
             prog["camera_position"].value = eye
             if "camera_right" in prog:
