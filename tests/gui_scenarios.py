@@ -191,5 +191,20 @@ def main() -> None:
     (workdir / f"{name}.json").write_text(json.dumps(out, default=float))
 
 
+def scenario_video(ctx, app, out):
+    settle(ctx, app)
+    path = WORKDIR / "from_editor.gif"
+    show(ctx, "File")
+    ctx.item_input_value("**/##export", str(path))
+    ctx.item_click("**/Export")
+    for _ in range(2000):
+        ctx.yield_(1)
+        if app.video is None:
+            break
+    out["exists"] = path.exists()
+    out["errors"] = list(app.session.errors)
+    out["still_playing_ui"] = app.frames > 0
+
+
 if __name__ == "__main__":
     main()

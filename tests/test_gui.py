@@ -92,6 +92,14 @@ def test_demo_starts_with_the_result_playing(display, workdir, tmp_path):
     assert r["playing"] and r["advanced"] and r["characters"] == 3 and r["transfer"] and r["processed"]
 
 
+def test_video_export_from_the_editor(display, workdir, tmp_path):
+    import imageio.v3 as iio
+    r = scenario("video", display, workdir, tmp_path)
+    assert r["exists"] and not r["errors"]
+    frames = iio.imread(workdir / "from_editor.gif", index=None)
+    assert frames.shape[1:3] == (360, 640) and frames.shape[0] > 20
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

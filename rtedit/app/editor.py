@@ -42,6 +42,7 @@ class EditorApp:
         self.recovery_offered = recovery_path().exists()
         self.quit = False
         self.draw_views = True     # off only to measure the GUI's own cost (benchmarks)
+        self.video = None          # a running VideoExport
 
     # ----- GL -----------------------------------------------------------------------------------
     def post_init(self) -> None:
@@ -464,23 +465,52 @@ class EditorApp:
         imgui.same_line()
         if imgui.button("Export"):
             self._export()
+        imgui.text_disabled("export: .bvh or .npz (the result), .png (the main view), .mp4 or .gif (video)")
+        if self.video is not None:
+            v = self.video
+            if v.done:
+                if v.error:
+                    s.report(v.error)
+                else:
+                    s.messages.append(f"video written to {v.out}")
+                self.video = None
+            else:
+                imgui.progress_bar(v.progress, imgui.ImVec2(-80, 0), f"{v.done_frames}/{v.total} frames")
+                imgui.same_line()
+                if imgui.button("Cancel"):
+                    v.cancel()
+                else:
+                    v.step()
+                    self._restore_gl()
         for m in s.messages[-3:]:
             imgui.text_disabled(m)
 
     def _export(self) -> None:
         s = self.session
         path = self.export_path
-        if path.lower().endswith(".png") and self.main is not None:
+        if path.lower().endswith((".mp4", ".gif")):
+            self._guard(self._start_video)
+        elif path.lower().endswith(".png") and self.main is not None:
             from rtedit.render.encode import write_png
             img = self.main.target.read()
             self._guard(lambda: write_png(img, path, inputs=tuple(s.paths)))
         else:
             self._guard(lambda: s.export(path))
 
+    def _start_video(self) -> None:
+        from rtedit.app.video_export import VideoExport
+        s = self.session
+        s.wait()
+        if s.results.processed is None:
+            raise RteditError("nothing to export yet")
+        items = [m for m in s.motions[:2] if hasattr(m, "skeleton")] + [s.results.processed]
+        labels = [f"{'AB'[i]}: {n}" for i, n in enumerate(s.names[:len(items) - 1])] + ["result"]
+        self.video = VideoExport(self.ctx, self.renderer, items, labels, self.export_path, inputs=tuple(s.paths))
+
     def _guard(self, fn) -> None:
         try:
             fn()
-        except RteditError as e:
+        except (RteditError, ValueError) as e:
             self.session.report(str(e))
 
     def _dialog_open(self) -> None:
