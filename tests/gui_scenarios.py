@@ -161,14 +161,14 @@ def main() -> None:
     name, workdir = sys.argv[1], Path(sys.argv[2])
     WORKDIR = workdir
     out: dict = {}
-    if name in ("save", "reopen", "broken"):
+    if name in ("save", "reopen", "broken", "crash"):
         paths = []
         for style in ("walk", "sneak"):
             p = workdir / f"{style}.bvh"
             if not p.exists():
                 write_bvh(generate(style), p)
             paths.append(str(p))
-        session = Session(autosave=False)
+        session = Session(autosave=name == "crash")
         if name == "reopen":
             session.load_project(str(workdir / "saved.json"))
         else:
@@ -177,6 +177,8 @@ def main() -> None:
             from rtedit.edit.transfer import TransferSpec
             session.set_transfer(TransferSpec())
             session.wait()
+    elif name == "recover":
+        session = Session()
     else:
         session = demo_session()
 
@@ -204,6 +206,29 @@ def scenario_video(ctx, app, out):
     out["exists"] = path.exists()
     out["errors"] = list(app.session.errors)
     out["still_playing_ui"] = app.frames > 0
+
+
+
+def scenario_crash(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    show(ctx, "Weights")
+    ctx.item_input_value("**/scale 3", 0.25)
+    ctx.yield_(3)
+    (WORKDIR / "crash.json").write_text(json.dumps({"weights": list(s.state.weights)}))
+    import os
+    os._exit(3)  # a crash: no clean exit, the recovery file stays
+
+
+def scenario_recover(ctx, app, out):
+    s = app.session
+    ctx.yield_(5)
+    out["offered"] = app.recovery_offered
+    show(ctx, "Errors")
+    ctx.item_click("**/Recover the unsaved project")
+    wait_processed(ctx, app)
+    out["weights"] = list(s.state.weights)
+    out["paths"] = list(s.paths)
 
 
 if __name__ == "__main__":

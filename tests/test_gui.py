@@ -47,10 +47,13 @@ def workdir(tmp_path_factory):
     return tmp_path_factory.mktemp("gui")
 
 
-def scenario(name: str, display: str, workdir: Path, state_home: Path) -> dict:
+def scenario(name: str, display: str, workdir: Path, state_home: Path, expect_code: int = 0) -> dict:
     env = dict(os.environ, DISPLAY=display, XDG_STATE_HOME=str(state_home))
     r = subprocess.run([sys.executable, str(SCRIPT), name, str(workdir)], env=env, capture_output=True, text=True,
                        timeout=300)
+    if expect_code:
+        assert r.returncode == expect_code, r.stderr[-3000:]
+        return {}
     out = workdir / f"{name}.json"
     assert r.returncode == 0 and out.exists(), f"scenario {name} failed:\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
     result = json.loads(out.read_text())
@@ -98,6 +101,14 @@ def test_video_export_from_the_editor(display, workdir, tmp_path):
     assert r["exists"] and not r["errors"]
     frames = iio.imread(workdir / "from_editor.gif", index=None)
     assert frames.shape[1:3] == (360, 640) and frames.shape[0] > 20
+
+
+def test_after_a_crash_the_next_start_offers_the_unsaved_project(display, workdir, tmp_path):
+    scenario("crash", display, workdir, tmp_path, expect_code=3)
+    assert (tmp_path / "rtedit" / "recovery.json").exists()
+    before = json.loads((workdir / "crash.json").read_text())["weights"]
+    r = scenario("recover", display, workdir, tmp_path)
+    assert r["offered"] and r["weights"] == before and before[2] == 0.25 and len(r["paths"]) == 2
 
 
 def test_headless_demo_renders_a_video(tmp_path):
