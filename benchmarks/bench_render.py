@@ -16,7 +16,6 @@ from __future__ import annotations
 import time
 import warnings
 
-import numpy as np
 
 from _common import clip
 

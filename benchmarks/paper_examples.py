@@ -14,7 +14,6 @@ from __future__ import annotations
 import time
 import warnings
 
-import numpy as np
 
 from _common import clip
 
@@ -56,7 +55,7 @@ def main() -> None:
     row("power walk (35_01 + 09_01)", walk, run9, spec=ik)
     print("\ninterpolation continuum, sneak -> walk-like sneak (lambda: trunk lean, knee flexion)")
     for lam in (0.0, 0.25, 0.5, 0.75, 1.0):
-        r = row(f"  lambda {lam:.2f}", sneak, walk, spec=TransferSpec(amount=lam))
+        row(f"  lambda {lam:.2f}", sneak, walk, spec=TransferSpec(amount=lam))
     print("\nissue 3 seeds 0-4 (default settings, no foot IK)")
     xn, xd = load(clip("xia/neutral_01_000.bvh")), load(clip("xia/depressed_13_000.bvh"))
     for seed in range(5):

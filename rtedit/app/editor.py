@@ -8,7 +8,6 @@ user's state folder (``$XDG_STATE_HOME/rtedit``).
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import replace
 from pathlib import Path

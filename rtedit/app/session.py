@@ -10,19 +10,17 @@ in :attr:`errors` and never closes or changes the open project.
 
 from __future__ import annotations
 
-import json
 import os
 import threading
 import time
 import traceback
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from rtedit.edit.operations import Edit, Scale, Translate
-from rtedit.edit.postprocess import PostOptions
 from rtedit.edit.stack import EditStack
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError

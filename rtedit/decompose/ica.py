@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 
 from rtedit.decompose.fastica import fastica, principal_variances, whiten
-from rtedit.decompose.features import FeatureData, features
+from rtedit.decompose.features import features
 from rtedit.errors import RteditError
 
 

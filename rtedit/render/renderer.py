@@ -7,7 +7,7 @@ headless or an editor window's. Antialiasing is 4x MSAA in
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

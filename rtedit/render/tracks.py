@@ -94,7 +94,28 @@ class Track:
         return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1) @ m
 
 
-class MotionTrack(Track):
+class CpuTrack(Track):
+    """Positions computed in numpy (``self.points``, frames x points x 3), uploaded each frame."""
+
+    points: np.ndarray
+
+    def set_frame(self, t: float) -> None:
+        self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
+
+    def positions_at(self, t: float) -> np.ndarray:
+        return self._world(_lerp_rows(self.points, t))[:, :3]
+
+
+def cloud_layer(recon: Reconstruction, samples: np.ndarray, point_size: float | None, label: str) -> PointCloudLayer:
+    """A point-cloud layer sized and coloured from sample positions (frames x points x 3)."""
+    extent = float(np.ptp(samples.reshape(-1, 3), axis=0).max())
+    low, high = np.percentile(samples[..., 1], [2, 98])
+    n_points = samples.shape[1]
+    size = point_size if point_size is not None else extent / max(60.0, 2.0 * n_points ** 0.5)
+    return PointCloudLayer(recon, size, height_range=(float(low), float(high)), label=label)
+
+
+class MotionTrack(CpuTrack):
     """A skeletal motion through the CPU path."""
 
     def __init__(self, ctx, motion, *, label: str = "", color=None, up: str = "y"):
@@ -108,12 +129,6 @@ class MotionTrack(Track):
                                    PALETTE["base"] if color is None else np.asarray(color), head, label)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
-
-    def set_frame(self, t: float) -> None:
-        self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
-
-    def positions_at(self, t: float) -> np.ndarray:
-        return self._world(_lerp_rows(self.points, t))[:, :3]
 
 
 class ModelTrack(Track):
@@ -169,11 +184,7 @@ class ModelTrack(Track):
                                        PALETTE["component"] if color is None else np.asarray(color), head, label)
         else:
             self.root = np.zeros((self.n_frames, 3))
-            x = fd.x.reshape(fd.n_frames, n_points, 3)
-            extent = float(np.ptp(x.reshape(-1, 3), axis=0).max())
-            low, high = np.percentile(x[..., 1], [2, 98])
-            size = point_size if point_size is not None else extent / max(60.0, 2.0 * n_points ** 0.5)
-            self.layer = PointCloudLayer(recon, size, height_range=(float(low), float(high)), label=label)
+            self.layer = cloud_layer(recon, fd.x.reshape(fd.n_frames, n_points, 3), point_size, label)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
 
@@ -194,7 +205,7 @@ class ModelTrack(Track):
         return self._world(p + _lerp_rows(self.root, t))[:, :3]
 
 
-class PointsTrack(Track):
+class PointsTrack(CpuTrack):
     """Marker or particle positions through the CPU path (gaps filled over time)."""
 
     def __init__(self, ctx, points, *, label: str = "", up: str = "y", point_size: float | None = None):
@@ -202,19 +213,10 @@ class PointsTrack(Track):
         self.up = up
         self.points = fill_gaps(points.positions)
         self.n_frames, self.fps = points.n_frames, points.fps
-        extent = float(np.ptp(self.points.reshape(-1, 3), axis=0).max())
-        low, high = np.percentile(self.points[..., 1], [2, 98])
         recon = Reconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
-        size = point_size if point_size is not None else extent / max(60.0, 2.0 * points.n_points ** 0.5)
-        self.layer = PointCloudLayer(recon, size, height_range=(float(low), float(high)), label=label)
+        self.layer = cloud_layer(recon, self.points, point_size, label)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
-
-    def set_frame(self, t: float) -> None:
-        self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
-
-    def positions_at(self, t: float) -> np.ndarray:
-        return self._world(_lerp_rows(self.points, t))[:, :3]
 
 
 class MeshTrack(Track):
