@@ -82,6 +82,7 @@ class EditorApp:
         self.frames += 1
         self.fps_times.append(time.perf_counter())
         self.fps_times = self.fps_times[-60:]
+        self.render_views()
 
     def duration(self) -> float:
         s = self.session
@@ -97,31 +98,54 @@ class EditorApp:
         return (len(t) - 1) / (t[-1] - t[0]) if len(t) > 2 and t[-1] > t[0] else 0.0
 
     # ----- panels ---------------------------------------------------------------------------------
+    def render_views(self) -> None:
+        """Draw every 3-D view offscreen, together, before ImGui starts its frame.
+
+        With software GL on X a framebuffer switch in the middle of ImGui's
+        frame forces the window's pending work through; drawing all views in
+        one batch here keeps that to one switch per frame. Sizes come from
+        the panels of the previous frame, so a change still shows on the next frame.
+        """
+        if self.ctx is None or not self.draw_views:
+            return
+        s = self.session
+        main_size, grid_size = getattr(self, "main_size", None), getattr(self, "grid_size", None)
+        if main_size is not None:
+            fr = self._target("main", main_size)
+            self.scenes.update(fr.size, self.grid.size if self.grid else (640, 360))
+            views = self.scenes.main_views(fr.size)
+            if views:
+                from rtedit.render.camera import Camera
+                cam = self.scenes.main_camera
+                views[0].camera = Camera(cam.target, cam.distance * self.camera_delta[2],
+                                         cam.yaw + self.camera_delta[0],
+                                         float(np.clip(cam.pitch + self.camera_delta[1], -80, 80)), cam.fov)
+                fr.draw(views, s.playback.time)
+                fr.target.resolve()
+                self._probe_main(fr, views)
+            self.main_views_drawn = views
+        if grid_size is not None and s.results.model is not None:
+            fr = self._target("grid", grid_size)
+            self.scenes.update(self.main.size if self.main else (640, 360), fr.size)
+            if self.scenes.grid:
+                fr.draw(self.scenes.grid, s.playback.time)
+                fr.target.resolve()
+        self._restore_gl()
+
     def main_view(self) -> None:
         from imgui_bundle import imgui
         avail = imgui.get_content_region_avail()
-        size = (avail.x, max(avail.y - 24, 64))
-        fr = self._target("main", size)
-        grid_size = self.grid.size if self.grid else (640, 360)
-        self.scenes.update(fr.size, grid_size)
-        views = self.scenes.main_views(fr.size)
+        self.main_size = (avail.x, max(avail.y - 24, 64))
         s = self.session
+        views = getattr(self, "main_views_drawn", None)
         status = "no motion open" if not views else (
             "result: processed (what Export writes)" if s.processed_is_current else
             "result: PREVIEW, unprocessed (post-processing is running)" if s.working else "result: preview")
         imgui.text(f"{status}   {self.fps():5.1f} fps" + (f"   {s.busy}..." if s.busy else ""))
-        if not views or not self.draw_views:
+        if not views or self.main is None or not self.draw_views:
             return
-        from rtedit.render.camera import Camera
-        cam = self.scenes.main_camera
-        views[0].camera = Camera(cam.target, cam.distance * self.camera_delta[2], cam.yaw + self.camera_delta[0],
-                                 float(np.clip(cam.pitch + self.camera_delta[1], -80, 80)), cam.fov)
-        fr.draw(views, s.playback.time)
-        fr.target.resolve()
-        self._restore_gl()
         origin = imgui.get_cursor_screen_pos()
-        self._show(fr, "main view image")
-        self._labels(views, origin, fr.size)
+        self._show(self.main, "main view image")
         if imgui.is_item_hovered():
             io = imgui.get_io()
             if imgui.is_mouse_dragging(imgui.MouseButton_.left):
@@ -129,7 +153,7 @@ class EditorApp:
                 self.camera_delta[1] += io.mouse_delta.y * 0.3
             if io.mouse_wheel:
                 self.camera_delta[2] *= 0.9 ** io.mouse_wheel
-        self._probe_main(fr, views)
+        self._labels(views, origin, self.main.size)
 
     def _labels(self, views, origin, size) -> None:
         """Character labels over the main view, at the projected top of each character."""
@@ -168,27 +192,22 @@ class EditorApp:
             self.probe["preview_gpu"] = self.renderer.capture(preview.layer.recon)
             self.probe["preview_cpu"] = preview.positions_at(t)
             self.probe["screen_result"] = views[0]._camera_now.project(self.probe["preview_gpu"], *fr.size)
-        self._restore_gl()
 
     def grid_view(self) -> None:
         from imgui_bundle import imgui
         avail = imgui.get_content_region_avail()
-        fr = self._target("grid", (avail.x, avail.y))
+        self.grid_size = (avail.x, avail.y)
         s = self.session
         if s.results.model is None:
             imgui.text("decomposing..." if s.working else "open a motion to see its components")
             return
-        self.scenes.update(self.main.size if self.main else (640, 360), fr.size)
-        if not self.scenes.grid:
+        if not self.scenes.grid or self.grid is None:
             imgui.text("the grid shows point-based models (points or markers)")
             return
         if not self.draw_views:
             return
-        fr.draw(self.scenes.grid, s.playback.time)
-        fr.target.resolve()
-        self._restore_gl()
         origin = imgui.get_cursor_screen_pos()
-        self._show(fr, "grid image")
+        self._show(self.grid, "grid image")
         if imgui.is_item_hovered():
             mouse = imgui.get_io().mouse_pos
             x, y = mouse.x - origin.x, mouse.y - origin.y
