@@ -1,15 +1,13 @@
 #version 430
 // Point splatting for large clouds: each invocation reconstructs one point (the same
-// reconstruction as every other drawable), projects it and writes a round footprint of
-// (depth << 8 | colour index) with atomicMin, so the nearest point wins every pixel.
+// reconstruction as every other drawable), projects it and writes (depth << 8 | colour
+// index) into its pixel with atomicMin, so the nearest point wins.
 layout(local_size_x = 256) in;
 #include "reconstruct.glsl"
 
 layout(r32ui, binding = 0) uniform uimage2D splat;
 uniform mat4 view_projection;
 uniform ivec2 viewport_size;
-uniform float point_size;   // world units
-uniform float focal;
 uniform float height_low;
 uniform float height_high;
 
@@ -22,19 +20,11 @@ void main() {
     vec3 ndc = clip.xyz / clip.w;
     if (any(greaterThan(abs(ndc), vec3(1.05)))) return;
     vec2 pixel = (ndc.xy * 0.5 + 0.5) * vec2(viewport_size);
-    float radius = clamp(point_size * focal * float(viewport_size.y) * 0.25 / clip.w, 0.5, 4.0);
     uint depth = uint(clamp(ndc.z * 0.5 + 0.5, 0.0, 1.0) * 16777215.0);
     float t = clamp((p.y - height_low) / max(height_high - height_low, 1e-6), 0.0, 1.0);
-    uint value = (depth << 8) | uint(t * 255.0);
-    int r = int(ceil(radius));
-    ivec2 c = ivec2(pixel);
-    for (int dy = -r; dy <= r; ++dy) {
-        for (int dx = -r; dx <= r; ++dx) {
-            vec2 d = vec2(c + ivec2(dx, dy)) + 0.5 - pixel;
-            ivec2 q = c + ivec2(dx, dy);
-            if (dot(d, d) <= radius * radius && all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, viewport_size))) {
-                imageAtomicMin(splat, q, value);
-            }
-        }
+    ivec2 q = ivec2(pixel);
+    if (all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, viewport_size))) {
+        // One atomic per point: the composite pass grows each splat to its size.
+        imageAtomicMin(splat, q, (depth << 8) | uint(t * 255.0));
     }
 }

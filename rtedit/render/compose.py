@@ -111,32 +111,32 @@ class FrameRenderer:
     def draw(self, views: list[View], time_s: float) -> None:
         """Draw every view at ``time_s`` seconds into the target."""
         w, h = self.size
-        for view in views:
-            for tr in view.tracks:
-                tr.current = min(time_s * tr.fps, tr.n_frames - 1)
-                tr.set_frame(tr.current)
-        self.renderer.prepare([tr.layer for view in views for tr in view.tracks])
-        self.target.msaa.use()
-        self.ctx.clear(0.07, 0.075, 0.085, 1.0)
+        scenes = []
         for view in views:
             if not view.tracks:
                 continue
+            for tr in view.tracks:
+                tr.current = min(time_s * tr.fps, tr.n_frames - 1)
+                tr.set_frame(tr.current)
             first = view.tracks[0]
             cam = view.camera
             if view.follow:
-                c = _center(view.tracks, time_s * first.fps)
-                cam = cam.follow(c)
+                cam = cam.follow(_center(view.tracks, time_s * first.fps))
+            if getattr(view, "floor", None) is None:
+                view.floor = ground_height(view.tracks)
+            if getattr(view, "body_size", None) is None:
+                view.body_size = _body_size(first)
             x, y, vw, vh = view.viewport
-            floor = getattr(view, "floor", None)
-            if floor is None:
-                floor = view.floor = ground_height(view.tracks)
-            size = getattr(view, "body_size", None)
-            if size is None:
-                size = view.body_size = _body_size(first)
-            scene = Scene([tr.layer for tr in view.tracks], cam, ground=view.ground, ground_height=floor,
-                          grid_step=_nice_step(size / 4), extent=size * 6)
-            self.renderer.render(scene, self.target.msaa, (x, h - y - vh, vw, vh), prepared=True)
+            scene = Scene([tr.layer for tr in view.tracks], cam, ground=view.ground, ground_height=view.floor,
+                          grid_step=_nice_step(view.body_size / 4), extent=view.body_size * 6)
+            viewport = (x, h - y - vh, vw, vh)
+            self.renderer.splat(scene, viewport)  # compute work first: llvmpipe waits for prior draws
+            scenes.append((view, scene, viewport))
             view._camera_now = cam
+        self.target.msaa.use()
+        self.ctx.clear(0.07, 0.075, 0.085, 1.0)
+        for view, scene, viewport in scenes:
+            self.renderer.render(scene, self.target.msaa, viewport, prepared=True)
 
     def image(self, views: list[View], time_s: float, labels: bool = True) -> np.ndarray:
         """RGB image (height, width, 3) of the views at ``time_s``."""

@@ -123,6 +123,9 @@ class Renderer:
         # A complete framebuffer to bind when nothing is drawn (a standalone context has no
         # default one, and transform feedback still needs a complete framebuffer bound).
         self._idle = ctx.framebuffer(color_attachments=[ctx.renderbuffer((1, 1))])
+        self._splat_images: dict = {}
+        self._splat_empty = None
+        self._splat_vao = None
 
     def _skeleton_gpu(self, layer: SkeletonLayer) -> dict:
         """Per-layer GPU objects, made once: instance data, a joint-position buffer, vertex arrays."""
@@ -148,11 +151,14 @@ class Renderer:
             }
         return self._instances[key]
 
-    def prepare(self, layers) -> None:
-        """Per-frame work before drawing: none is needed now that every vertex reconstructs its joints.
-
-        Kept as the hook :class:`~rtedit.render.compose.FrameRenderer` calls once per frame.
-        """
+    def splat(self, scene: Scene, viewport) -> None:
+        """Run the compute half of large point clouds for ``scene``, before any drawing of the frame."""
+        aspect = viewport[2] / max(viewport[3], 1)
+        vp = None
+        for layer in scene.layers:
+            if isinstance(layer, PointCloudLayer) and layer.recon.n_points > SPLAT_ABOVE:
+                vp = vp or scene.camera.view_projection(aspect).astype("f4").tobytes()
+                self._splat_compute(layer, vp, viewport)
 
     def idle(self) -> None:
         """Bind the renderer's own 1x1 framebuffer (before releasing a target that is bound)."""
@@ -170,10 +176,8 @@ class Renderer:
 
     def render(self, scene: Scene, framebuffer, viewport: tuple[int, int, int, int] | None = None,
                clear: bool = True, prepared: bool = False) -> None:
-        """Draw ``scene``; ``prepared`` when :meth:`prepare` already ran for its layers this frame."""
+        """Draw ``scene``; ``prepared`` when :meth:`splat` already ran for it this frame."""
         ctx = self.ctx
-        if not prepared:
-            self.prepare(scene.layers)
         framebuffer.use()
         if viewport is None:
             viewport = (0, 0) + tuple(framebuffer.size)
@@ -187,6 +191,10 @@ class Renderer:
         view = scene.camera.view()
         self._billboard_axes = (tuple(float(v) for v in view[:3, 0]), tuple(float(v) for v in view[:3, 1]))
         eye = tuple(float(v) for v in scene.camera.position)
+        if not prepared:
+            self.splat(scene, viewport)
+            framebuffer.use()
+            ctx.viewport = viewport
         ctx.enable(self.moderngl.DEPTH_TEST)
         if scene.ground:
             self._ground(scene, vp)
@@ -246,38 +254,51 @@ class Renderer:
                 prog["camera_right"].value, prog["camera_up"].value = self._billboard_axes
             vao.render(self.moderngl.TRIANGLES, instances=count)
 
-    def _splat_points(self, layer: PointCloudLayer, vp: bytes, camera: Camera, viewport) -> None:
-        """Large clouds: compute-shader splatting (the raster pipeline's per-point cost is high in software)."""
+    def _splat_compute(self, layer: PointCloudLayer, vp: bytes, viewport) -> None:
+        """Large clouds, first half: splat every point into an image with a compute shader.
+
+        Runs before anything else is drawn in the frame: a dispatch after draws
+        makes llvmpipe finish those draws first.
+        """
         ctx = self.ctx
         size = (int(viewport[2]), int(viewport[3]))
-        if getattr(self, "_splat_size", None) != size:
-            if getattr(self, "_splat_image", None) is not None:
-                self._splat_image.release()
-            self._splat_image = ctx.texture(size, 1, dtype="u4")
-            self._splat_size = size
+        images = self._splat_images
+        if id(layer) not in images or images[id(layer)].size != size:
+            if id(layer) in images:
+                images[id(layer)].release()
+            images[id(layer)] = ctx.texture(size, 1, dtype="u4")
+        image = images[id(layer)]
+        if self._splat_empty is None or len(self._splat_empty) != 4 * size[0] * size[1]:
             self._splat_empty = np.full(size[0] * size[1], 0xFFFFFFFF, dtype=np.uint32).tobytes()
         splat = self.shaders.compute("splat.comp")
-        self._splat_image.write(self._splat_empty)  # an upload clears faster than a compute pass here
-        self._splat_image.bind_to_image(0, read=True, write=True)
+        image.write(self._splat_empty)  # an upload clears faster than a compute pass here
+        image.bind_to_image(0, read=True, write=True)
         layer.recon.bind(splat)
         splat["view_projection"].write(vp)
         splat["viewport_size"].value = size
-        splat["point_size"].value = float(layer.size)
-        splat["focal"].value = float(1.0 / np.tan(np.radians(camera.fov) / 2))
         splat["height_low"].value, splat["height_high"].value = (float(v) for v in layer.height_range)
         splat.run((layer.recon.n_points + 255) // 256)
         ctx.memory_barrier()
+
+    def _splat_composite(self, layer: PointCloudLayer, camera: Camera, viewport) -> None:
+        """Large clouds, second half: composite the splat image into the scene with depth."""
+        ctx = self.ctx
+        size = (int(viewport[2]), int(viewport[3]))
+        self._splat_images[id(layer)].bind_to_image(0, read=True, write=False)
         prog = self.shaders.program("fullscreen.vert", "splat.frag")
         prog["viewport_origin"].value = (int(viewport[0]), int(viewport[1]))
+        # Splat size in pixels at the cloud's distance (the camera's target).
+        pixels = layer.size / (2 * np.tan(np.radians(camera.fov) / 2) * camera.distance) * size[1]
+        prog["splat_radius"].value = int(np.clip(round(pixels / 2), 0, 1))  # 3-pixel discs at most: each tap costs
         prog["color_low"].value = tuple(float(c) for c in layer.color_low)
         prog["color_high"].value = tuple(float(c) for c in layer.color_high)
-        if getattr(self, "_splat_vao", None) is None:
+        if self._splat_vao is None:
             self._splat_vao = ctx.vertex_array(prog, [])
         self._splat_vao.render(vertices=3)
 
     def _points(self, layer: PointCloudLayer, vp: bytes, camera: Camera, viewport) -> None:
         if layer.recon.n_points > SPLAT_ABOVE:
-            self._splat_points(layer, vp, camera, viewport)
+            self._splat_composite(layer, camera, viewport)
             return
         prog = self.shaders.program("points.vert", "points.frag")
         layer.recon.bind(prog)
