@@ -81,7 +81,7 @@ def main() -> None:
     session = demo_session()
     app = run(session, test=bench, size=(1280, 720))
     del app
-    print(f"editor at 1280x720 under Xvfb, Mesa llvmpipe, antialiasing none; main view, 6-cell grid, curves visible")
+    print("editor at 1280x720 under Xvfb, Mesa llvmpipe, antialiasing none; main view, 6-cell grid, curves visible")
     print(f"{'GUI only (3-D views off): baseline':44} {results['baseline']:6.1f} fps")
     print(f"{'playing the demo (all views drawn)':44} {results['playing']:6.1f} fps")
     print(f"{'weight slider -> changed main-view pixels':44} {results['delays']} frames after the slider was set")

@@ -51,7 +51,7 @@ def preprocess(filename: str, defines: dict | None = None) -> str:
     merged = dict(DEFAULT_DEFINES)
     merged.update(defines or {})
     extra = [f"#define {k} {v}" for k, v in merged.items()]
-    return "\n".join([lines[0], *extra, f"#line 2", *lines[1:]])
+    return "\n".join([lines[0], *extra, "#line 2", *lines[1:]])
 
 
 class ShaderLibrary:
