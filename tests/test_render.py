@@ -206,3 +206,17 @@ def test_camera_matrices_equal_pyrr():
                                                        dtype=np.float64)
     np.testing.assert_allclose(cam.view(), look, atol=1e-12)
     np.testing.assert_allclose(cam.projection(1.7), proj, atol=1e-12)
+
+
+def test_shader_errors_name_the_shader_and_carry_the_driver_log(gl, monkeypatch):
+    from rtedit.render import shaders
+    from rtedit.render.shaders import ShaderError, ShaderLibrary
+    real = shaders.source
+    monkeypatch.setattr(shaders, "source", lambda name: (
+        "#version 430\nvoid main() { gl_Position = undefined_thing; }\n" if name == "broken.vert" else real(name)))
+    with pytest.raises(ShaderError) as e:
+        ShaderLibrary(gl).program("broken.vert", "lit.frag")
+    assert e.value.name == "broken.vert + lit.frag" and "undefined_thing" in e.value.log
+    with pytest.raises(ShaderError, match="not found"):
+        ShaderLibrary(gl).program("missing.vert", "lit.frag")
+    gl.error  # compile failures may leave a GL error; they are expected here
