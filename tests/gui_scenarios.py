@@ -231,5 +231,46 @@ def scenario_recover(ctx, app, out):
     out["paths"] = list(s.paths)
 
 
+
+def scenario_project(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    other = WORKDIR / "walk_seed5.bvh"
+    write_bvh(generate("walk", seed=5), other)
+    model = s.results.model
+    show(ctx, "Edits")
+    ctx.item_input_value("**/##projectmotion", str(other))
+    ctx.item_click("**/Project into model")
+    wait_processed(ctx, app)
+    from rtedit.decompose.project_into import project_into
+    from rtedit.io import load
+    expected = project_into(model, load(other)).sources_
+    out["sources_match"] = bool(np.allclose(s.results.model.sources_, expected))
+    out["frames"] = s.results.processed.n_frames
+    out["expected_frames"] = generate("walk", seed=5).n_frames
+    out["errors"] = list(s.errors)
+
+
+def scenario_copyadd(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    from rtedit.decompose import MotionICA, join
+    from rtedit.decompose.model_file import save_model
+    path = WORKDIR / "run_model.npz"
+    save_model(MotionICA(3).fit(join([generate("run")])), path, force=True)
+    before = np.array(s.results.processed.rotations)
+    show(ctx, "Edits")
+    ctx.item_input_value("**/##copymodel", str(path))
+    ctx.item_input_value("**/##copycomp", 2)
+    ctx.item_click("**/Copy and add")
+    wait_processed(ctx, app)
+    out["records"] = [r.op for r in s.state.records]
+    out["changed"] = not np.array_equal(s.results.processed.rotations, before)
+    ctx.item_input_value("**/##copycomp", 9)
+    ctx.item_click("**/Copy and add")
+    ctx.yield_(3)
+    out["errors"] = list(s.errors)
+
+
 if __name__ == "__main__":
     main()

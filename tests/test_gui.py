@@ -111,6 +111,17 @@ def test_after_a_crash_the_next_start_offers_the_unsaved_project(display, workdi
     assert r["offered"] and r["weights"] == before and before[2] == 0.25 and len(r["paths"]) == 2
 
 
+def test_project_a_motion_into_the_model(display, workdir, tmp_path):
+    r = scenario("project", display, workdir, tmp_path)
+    assert r["sources_match"] and r["frames"] == r["expected_frames"] and not r["errors"]
+
+
+def test_copy_and_add_a_component_of_another_model(display, workdir, tmp_path):
+    r = scenario("copyadd", display, workdir, tmp_path)
+    assert r["records"] == ["copy_add"] and r["changed"]
+    assert any("has no component 9" in e for e in r["errors"])
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

@@ -36,6 +36,10 @@ class EditorApp:
         self.open_path = ""
         self.save_path = ""
         self.export_path = ""
+        self.project_path = ""
+        self.copy_path = ""
+        self.copy_component = 1
+        self.copy_gain = 1.0
         self.camera_delta = [0.0, 0.0, 1.0]   # yaw, pitch, zoom of the main view
         self.probe: dict = {}      # filled on the GL thread each frame, read by GUI tests
         self.recovery_offered = recovery_path().exists()
@@ -446,6 +450,21 @@ class EditorApp:
         elif sel is None:
             imgui.text_disabled("click a cell of the component grid to select a component")
         imgui.separator()
+        imgui.set_next_item_width(-160)
+        _, self.project_path = imgui.input_text("##projectmotion", self.project_path)
+        imgui.same_line()
+        if imgui.button("Project into model"):
+            s.project_file(self.project_path.strip())
+        imgui.set_next_item_width(-160)
+        _, self.copy_path = imgui.input_text("##copymodel", self.copy_path)
+        imgui.same_line()
+        imgui.set_next_item_width(60)
+        _, self.copy_component = imgui.input_int("##copycomp", self.copy_component, 0)
+        imgui.same_line()
+        if imgui.button("Copy and add"):
+            self._copy_add()
+        imgui.text_disabled("copy and add: another model (.npz), its component number")
+        imgui.separator()
         k = s.settings["n_components"]
         imgui.set_next_item_width(120)
         _, k = imgui.slider_int("components", k, 1, 12)
@@ -515,6 +534,25 @@ class EditorApp:
         else:
             self._guard(lambda: s.export(path))
 
+    def _copy_add(self) -> None:
+        """Add a component of another model (5.1.5), checked before it enters the edit stack."""
+        from rtedit.decompose.model_file import load_model
+        from rtedit.edit.operations import CopyAdd
+        s = self.session
+        path, comp = self.copy_path.strip(), self.copy_component - 1
+        try:
+            other = load_model(path)
+        except RteditError as e:
+            s.report(str(e))
+            return
+        if s.results.model is None or other.mixing_.shape[0] != s.results.model.mixing_.shape[0]:
+            s.report(f"{path}: its motion has other dims than the open model's")
+        elif not 0 <= comp < other.n_components_:
+            s.report(f"{path}: the model has no component {comp + 1} (it has {other.n_components_})")
+        else:
+            fr = s.range
+            s.push_record(CopyAdd(str(Path(path).resolve()), comp, float(self.copy_gain), fr))
+
     def _start_video(self) -> None:
         from rtedit.app.video_export import VideoExport
         s = self.session
@@ -524,6 +562,20 @@ class EditorApp:
         items = [m for m in s.motions[:2] if hasattr(m, "skeleton")] + [s.results.processed]
         labels = [f"{'AB'[i]}: {n}" for i, n in enumerate(s.names[:len(items) - 1])] + ["result"]
         self.video = VideoExport(self.ctx, self.renderer, items, labels, self.export_path, inputs=tuple(s.paths))
+
+    def guarded(self, where: str, fn):
+        """``fn`` for a GUI callback: an error is shown in the Errors panel, never closes the editor."""
+        import traceback
+
+        def call():
+            try:
+                fn()
+            except Exception as e:
+                message = f"{where}: {type(e).__name__}: {e}" if not isinstance(e, RteditError) else str(e)
+                if not self.session.errors or self.session.errors[-1] != message:
+                    self.session.report(message)
+                    self.last_traceback = traceback.format_exc()
+        return call
 
     def _guard(self, fn) -> None:
         try:
@@ -605,7 +657,7 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     params.ini_filename = str(state_folder() / "layout.ini")
     params.fps_idling.enable_idling = False
     params.callbacks.post_init = app.post_init
-    params.callbacks.pre_new_frame = app.pre_new_frame
+    params.callbacks.pre_new_frame = app.guarded("frame", app.pre_new_frame)
     params.callbacks.show_gui = app.gui
     params.callbacks.before_exit = app.session.close
 
@@ -620,7 +672,7 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     ]
 
     def window(label, space, fn):
-        return hello_imgui.DockableWindow(label, space, fn)
+        return hello_imgui.DockableWindow(label, space, app.guarded(label, fn))
 
     params.docking_params.dockable_windows = [
         window("Main view", "MainDockSpace", app.main_view),

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rtedit.decompose.model_file import load_model
 from rtedit.edit.stack import EditStack
 from rtedit.render.compose import View, arrange_side_by_side, frame_view
 from rtedit.render.layers import PALETTE
@@ -66,7 +67,7 @@ class EditorScenes:
         s = self.session
         model = s.results.model
         (a0, a1) = model.data_.frame_ranges[0]
-        edited = EditStack(list(s.state.records)).replay(model)
+        edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
         if s.state.transfer is not None and len(model.data_.clips) >= 2 and s.state.transfer.timing == "base":
             from dataclasses import replace
 
@@ -117,7 +118,7 @@ class EditorScenes:
         self.grid_size = size
         if model.data_.representation not in ("points", "markers"):
             return
-        edited = EditStack(list(s.state.records)).replay(model)
+        edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
         self.grid = component_grid(self.ctx, model, size, sources=edited.sources)
 
     def _live_weights(self) -> None:

@@ -303,8 +303,9 @@ class Session:
     # ----- results -------------------------------------------------------------------------
     def edited(self, state: EditState | None = None):
         """The EditResult of a state (cheap: sources only, done on the calling thread)."""
+        from rtedit.decompose.model_file import load_model
         state = state or self.state
-        return EditStack(state.edit_records()).replay(self.results.model)
+        return EditStack(state.edit_records()).replay(self.results.model, load_model=load_model)
 
     def refresh(self) -> None:
         """Recompute the post-processed result (export-equal) for the current state, in the background."""
@@ -315,9 +316,10 @@ class Session:
         motions = list(self.motions)
 
         def work():
+            from rtedit.decompose.model_file import load_model
             from rtedit.edit.result import clip_result
             from rtedit.edit.transfer import stylise
-            edited = EditStack(state.edit_records()).replay(model)
+            edited = EditStack(state.edit_records()).replay(model, load_model=load_model)
             if state.transfer is not None and len(model.data_.clips) >= 2:
                 tr = stylise(model, replace(state.transfer, amount=state.amount), edited)
                 return state, tr, tr.motion
@@ -336,6 +338,34 @@ class Session:
     @property
     def processed_is_current(self) -> bool:
         return self.results.processed is not None and self.results.processed_for == self.state
+
+    def project_file(self, path: str) -> bool:
+        """Project a motion that was not in the training set into the current model (5.1.5).
+
+        The projected motion becomes the edited motion; an error keeps the project.
+        """
+        from rtedit.decompose.project_into import project_into
+        from rtedit.io import load
+        if self.results.model is None:
+            self.report("decompose a motion first: projection needs a model")
+            return False
+        try:
+            motion = load(path)
+            model = project_into(self.results.model, motion)
+        except RteditError as e:
+            self.report(str(e))
+            return False
+        k = model.n_components_
+        self.motions, self.names = [motion], [Path(path).stem]
+        self.paths = []  # a projection is exported, not saved as a project of its inputs
+        self.results = Results(model=model)
+        self.state = EditState(weights=(1.0,) * k, offsets=(0.0,) * k)
+        self.undo_stack.clear()
+        self.redo_stack.clear()
+        self.version += 1
+        self.messages.append(f"{path} projected into the model; export the result to keep it")
+        self.refresh()
+        return True
 
     # ----- projects --------------------------------------------------------------------------
     def project(self):
