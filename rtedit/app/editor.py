@@ -43,7 +43,6 @@ class EditorApp:
         self.camera_delta = [0.0, 0.0, 1.0]   # yaw, pitch, zoom of the main view
         self.probe: dict = {}      # filled on the GL thread each frame, read by GUI tests
         self.recovery_offered = recovery_path().exists()
-        self.quit = False
         self.draw_views = True     # off only to measure the GUI's own cost (benchmarks)
         self.video = None          # a running VideoExport
 
@@ -149,7 +148,7 @@ class EditorApp:
         if not views or self.main is None or not self.draw_views:
             return
         origin = imgui.get_cursor_screen_pos()
-        self._show(self.main, "main view image")
+        self._show(self.main)
         if imgui.is_item_hovered():
             io = imgui.get_io()
             if imgui.is_mouse_dragging(imgui.MouseButton_.left):
@@ -176,7 +175,7 @@ class EditorApp:
         self.ctx.screen.use()
         self.ctx.disable(self.renderer.moderngl.DEPTH_TEST)
 
-    def _show(self, fr, label: str) -> None:
+    def _show(self, fr) -> None:
         from imgui_bundle import imgui
         imgui.image(imgui.ImTextureRef(fr.target.texture.glo), imgui.ImVec2(*fr.size),
                     imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
@@ -211,7 +210,7 @@ class EditorApp:
         if not self.draw_views:
             return
         origin = imgui.get_cursor_screen_pos()
-        self._show(self.grid, "grid image")
+        self._show(self.grid)
         if imgui.is_item_hovered():
             mouse = imgui.get_io().mouse_pos
             x, y = mouse.x - origin.x, mouse.y - origin.y

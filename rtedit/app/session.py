@@ -115,8 +115,11 @@ class Session:
         self._lock = threading.Lock()
 
     # ----- loading -------------------------------------------------------------------------
-    def open_files(self, paths: list[str]) -> bool:
-        """Load files through the one loader; on any error keep the project and report it."""
+    def open_files(self, paths: list[str], settings: dict | None = None) -> bool:
+        """Load files through the one loader and decompose them with ``settings``.
+
+        On any error the open project and its settings stay as they were.
+        """
         from rtedit.io import load
         loaded = []
         for p in paths:
@@ -129,6 +132,7 @@ class Session:
                 self.report(f"{p}: could not be read ({type(e).__name__}: {e})")
                 return False
         self.paths = [str(Path(p).resolve()) for p in paths]
+        self.settings.update(settings or {})
         self.motions = loaded
         self.names = [Path(p).stem for p in paths]
         self._reset_edits()
@@ -390,12 +394,9 @@ class Session:
         except RteditError as e:
             self.report(str(e))
             return False
-        if not self.open_files(project.inputs):
+        settings = {k: v for k, v in project.decomposition.items() if k in ("n_components", "representation", "seed")}
+        if not self.open_files(project.inputs, settings):
             return False
-        self.wait()
-        self.settings.update({k: v for k, v in project.decomposition.items()
-                              if k in ("n_components", "representation", "seed")})
-        self.decompose()
         self.wait()
         self._restore_records(list(project.edits.records), project.transfer)
         return True

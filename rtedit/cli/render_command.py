@@ -87,12 +87,14 @@ def _load(paths, k: int, seed: int, want_model: bool):
     labels = [Path(p).stem for p in paths] if len(paths) > 1 else [""]
     model = None
     if want_model:
-        if len(items) > 1:
-            from rtedit.decompose.prepare import join
+        from rtedit.decompose.prepare import join
+        from rtedit.motion.motion import Motion
+        if all(isinstance(m, Motion) for m in items):
             data = join(items, names=tuple(labels))
+        elif len(items) == 1:
+            data = features(items[0])
         else:
-            data = features(items[0]) if not hasattr(items[0], "skeleton") else __import__(
-                "rtedit.decompose.prepare", fromlist=["join"]).join(items)
+            raise RteditError("only skeletal motions can be joined for --components")
         model = MotionICA(k, random_state=seed).fit(data)
     return items, labels, model
 

@@ -4,7 +4,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -34,7 +34,6 @@ class View:
     title: str = ""
     follow: bool = True
     ground: bool = True
-    _anchor: np.ndarray = field(default=None, repr=False)
 
 
 def arrange_side_by_side(tracks: list, spacing: float = 0.75) -> None:
