@@ -1,6 +1,6 @@
 #version 430
 // Composites the splat image into the scene: colour from the height ramp, depth from the splat.
-layout(r32ui, binding = 0) readonly uniform uimage2D splat;
+uniform usampler2D splat;
 uniform ivec2 viewport_origin;
 uniform int splat_radius;
 uniform vec3 color_low;
@@ -8,16 +8,16 @@ uniform vec3 color_high;
 out vec4 f_color;
 
 void main() {
-    // Grow the one-pixel splats into discs of splat_radius pixels: the nearest value wins.
+    // Grow the one-pixel splats into 3-pixel discs (a plus; each tap costs on a software
+    // rasteriser): the nearest value wins.
     ivec2 c = ivec2(gl_FragCoord.xy) - viewport_origin;
-    ivec2 last = imageSize(splat) - 1;
-    uint v = 0xFFFFFFFFu;
-    for (int dy = -splat_radius; dy <= splat_radius; ++dy) {
-        for (int dx = -splat_radius; dx <= splat_radius; ++dx) {
-            if (dx * dx + dy * dy <= splat_radius * splat_radius + splat_radius) {
-                v = min(v, imageLoad(splat, clamp(c + ivec2(dx, dy), ivec2(0), last)).r);
-            }
-        }
+    uint v = texelFetch(splat, c, 0).r;
+    if (splat_radius > 0) {
+        ivec2 last = textureSize(splat, 0) - 1;
+        v = min(v, texelFetch(splat, clamp(c + ivec2(1, 0), ivec2(0), last), 0).r);
+        v = min(v, texelFetch(splat, clamp(c - ivec2(1, 0), ivec2(0), last), 0).r);
+        v = min(v, texelFetch(splat, clamp(c + ivec2(0, 1), ivec2(0), last), 0).r);
+        v = min(v, texelFetch(splat, clamp(c - ivec2(0, 1), ivec2(0), last), 0).r);
     }
     if (v == 0xFFFFFFFFu) discard;
     float t = float(v & 255u) / 255.0;

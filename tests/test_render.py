@@ -64,6 +64,8 @@ def test_gpu_reconstruction_equals_cpu(gl):
         gpu = renderer.capture(track.layer.recon)
         cpu = track.positions_at(t)
         assert np.abs(gpu - cpu).max() <= 1e-4 * size
+        # The following camera's O(k) centroid is the centroid of every point.
+        np.testing.assert_allclose(track.center_at(t), cpu.mean(axis=0), atol=1e-9 * size)
     # The residual makes the view equal the data: the CPU path of the same motion agrees.
     track.weights[:] = 1.0
     track.offsets[:] = 0.0
@@ -128,6 +130,8 @@ def test_golden_point_cloud(gl, update):
     gpu_views = [View([track], views[0].camera, views[0].viewport)]
     a, b = _image(gl, views, SMALL, 1.0), _image(gl, gpu_views, SMALL, 1.0)
     assert np.abs(a.astype(int) - b.astype(int)).mean() < 2.0
+    for tr in (views[0].tracks[0], track):  # the following camera's centroid, on both paths
+        np.testing.assert_allclose(tr.center_at(7.5), tr.positions_at(7.5).mean(axis=0), atol=1e-9)
 
 
 def _dome(n: int = 24):

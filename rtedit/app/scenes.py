@@ -106,7 +106,7 @@ class EditorScenes:
         arrange_side_by_side(tracks)
         if self.preview and self.processed:
             # Same root path as the preview: stand in the same slot.
-            shift = self.preview.positions_at(0).mean(0) - self.processed.positions_at(0).mean(0)
+            shift = self.preview.center_at(0) - self.processed.center_at(0)
             self.processed.place(self.processed.offset + shift * np.array([1.0, 0.0, 1.0]))
 
     def _rebuild_grid(self, size) -> None:

@@ -43,7 +43,7 @@ def arrange_side_by_side(tracks: list, spacing: float = 0.75) -> None:
     size = _body_size(tracks[0])
     for i, tr in enumerate(tracks):
         tr.place((0.0, 0.0, 0.0))
-        start = tr.positions_at(0).mean(axis=0) * np.array([1.0, 0.0, 1.0])
+        start = tr.center_at(0) * np.array([1.0, 0.0, 1.0])
         slot = np.array([(i - (len(tracks) - 1) / 2) * spacing * size, 0.0, 0.0])
         tr.place(slot - start)
 
@@ -79,8 +79,7 @@ def _pose_relative(track, t: float) -> np.ndarray:
 
 
 def _center(tracks, t: float) -> np.ndarray:
-    return np.mean([tr.positions_at(min(t * tr.fps / tracks[0].fps, tr.n_frames - 1)).mean(axis=0)
-                    for tr in tracks], axis=0)
+    return np.mean([tr.center_at(min(t * tr.fps / tracks[0].fps, tr.n_frames - 1)) for tr in tracks], axis=0)
 
 
 def grid_viewports(n: int, size: tuple[int, int]) -> list[tuple[int, int, int, int]]:

@@ -81,7 +81,7 @@ class Reconstruction:
             if not self.per_frame:
                 raise ValueError("this reconstruction was made without a per-frame buffer")
             self._frame_buf[:, :3] = frame
-            self.frame.write(self._frame_buf.tobytes())
+            self.frame.write(self._frame_buf)
 
     def bind(self, program) -> None:
         self.basis.bind_to_storage_buffer(0)

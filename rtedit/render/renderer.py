@@ -267,6 +267,7 @@ class Renderer:
             if id(layer) in images:
                 images[id(layer)].release()
             images[id(layer)] = ctx.texture(size, 1, dtype="u4")
+            images[id(layer)].filter = (ctx.NEAREST, ctx.NEAREST)
         image = images[id(layer)]
         if self._splat_empty is None or len(self._splat_empty) != 4 * size[0] * size[1]:
             self._splat_empty = np.full(size[0] * size[1], 0xFFFFFFFF, dtype=np.uint32).tobytes()
@@ -284,8 +285,9 @@ class Renderer:
         """Large clouds, second half: composite the splat image into the scene with depth."""
         ctx = self.ctx
         size = (int(viewport[2]), int(viewport[3]))
-        self._splat_images[id(layer)].bind_to_image(0, read=True, write=False)
+        self._splat_images[id(layer)].use(0)
         prog = self.shaders.program("fullscreen.vert", "splat.frag")
+        prog["splat"].value = 0
         prog["viewport_origin"].value = (int(viewport[0]), int(viewport[1]))
         # Splat size in pixels at the cloud's distance (the camera's target).
         pixels = layer.size / (2 * np.tan(np.radians(camera.fov) / 2) * camera.distance) * size[1]

@@ -26,6 +26,8 @@ def _lerp_rows(x: np.ndarray, t: float) -> np.ndarray:
     i = int(np.floor(t))
     j = min(i + 1, x.shape[0] - 1)
     a = t - i
+    if a == 0.0:
+        return x[i]
     return x[i] * (1 - a) + x[j] * a
 
 
@@ -79,6 +81,10 @@ class Track:
         """World positions (Y-up, placed) of the drawn points at frame ``t``, shape (n_points, 3)."""
         raise NotImplementedError
 
+    def center_at(self, t: float) -> np.ndarray:
+        """Centroid of :meth:`positions_at` (what a following camera tracks), shape (3,)."""
+        return self.positions_at(t).mean(axis=0)
+
     def sample_positions(self, count: int = 24) -> np.ndarray:
         """World positions at ``count`` frames spread over the clip (for framing a camera)."""
         frames = np.linspace(0, self.n_frames - 1, min(count, self.n_frames))
@@ -95,7 +101,11 @@ class Track:
 
 
 class CpuTrack(Track):
-    """Positions computed in numpy (``self.points``, frames x points x 3), uploaded each frame."""
+    """Positions computed in numpy (``self.points``, frames x points x 3), uploaded each frame.
+
+    Their per-frame centroids are kept too, so that a following camera costs
+    O(1) per frame rather than a pass over every point.
+    """
 
     points: np.ndarray
 
@@ -104,6 +114,13 @@ class CpuTrack(Track):
 
     def positions_at(self, t: float) -> np.ndarray:
         return self._world(_lerp_rows(self.points, t))[:, :3]
+
+    def center_at(self, t: float) -> np.ndarray:
+        return self._world(_lerp_rows(self._centroids, t))[:3]
+
+    def _set_points(self, points: np.ndarray) -> None:
+        self.points = points
+        self._centroids = points.mean(axis=1)
 
 
 def cloud_layer(recon: Reconstruction, samples: np.ndarray, point_size: float | None, label: str) -> PointCloudLayer:
@@ -123,7 +140,7 @@ class MotionTrack(CpuTrack):
         self.up = up
         self.n_frames, self.fps = motion.n_frames, motion.fps
         joints, parents, sides, head = skeleton_topology(motion.skeleton)
-        self.points = positions(motion)[:, joints]
+        self._set_points(positions(motion)[:, joints])
         recon = Reconstruction(ctx, np.zeros((len(joints), 3)), per_frame=True)
         self.layer = SkeletonLayer(recon, parents, sides, height(motion.skeleton),
                                    PALETTE["base"] if color is None else np.asarray(color), head, label)
@@ -175,6 +192,9 @@ class ModelTrack(Track):
         if keep_residual:
             residual = (fd.x - model.reconstruction())[rows].reshape(-1, n_points, 3)
         self.residual = residual
+        # The centroid is linear in the coefficients too: O(k) per frame for a following camera.
+        self._centroid_basis = (mean.mean(axis=0), mixing.mean(axis=0),
+                                None if residual is None else residual.mean(axis=1))
         recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
         if fd.representation == "points":
             ref = fd.reference
@@ -204,6 +224,13 @@ class ModelTrack(Track):
             p = p + _lerp_rows(self.residual, t)
         return self._world(p + _lerp_rows(self.root, t))[:, :3]
 
+    def center_at(self, t: float) -> np.ndarray:
+        mean, mixing, residual = self._centroid_basis
+        p = mean + mixing @ self.coefficients(t) + _lerp_rows(self.root, t)
+        if residual is not None:
+            p = p + _lerp_rows(residual, t)
+        return self._world(p)[:3]
+
 
 class PointsTrack(CpuTrack):
     """Marker or particle positions through the CPU path (gaps filled over time)."""
@@ -211,7 +238,7 @@ class PointsTrack(CpuTrack):
     def __init__(self, ctx, points, *, label: str = "", up: str = "y", point_size: float | None = None):
         from rtedit.decompose.features import fill_gaps
         self.up = up
-        self.points = fill_gaps(points.positions)
+        self._set_points(fill_gaps(points.positions))
         self.n_frames, self.fps = points.n_frames, points.fps
         recon = Reconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
         self.layer = cloud_layer(recon, self.points, point_size, label)
