@@ -51,6 +51,7 @@ def main() -> None:
     def bench(ctx, app):
         for name in ("Curves", "Components", "Main view", "Weights"):
             hello_imgui.get_runner_params().docking_params.dockable_window_of_name(name).focus_window_at_next_frame = True
+        app.probe["enabled"] = False  # read-backs only for the latency part below
         ctx.yield_(30)
         app.draw_views = False
         results["baseline"] = measure(ctx, app)

@@ -224,3 +224,14 @@ def test_shader_errors_name_the_shader_and_carry_the_driver_log(gl, monkeypatch)
     with pytest.raises(ShaderError, match="not found"):
         ShaderLibrary(gl).program("missing.vert", "lit.frag")
     gl.error  # compile failures may leave a GL error; they are expected here
+
+
+def test_rendered_images_are_opaque(gl):
+    """The editor shows views through ImGui's blending: a translucent ground would let the panel through."""
+    views = motions_view(gl, [generate("walk")], SMALL)
+    fr = FrameRenderer(gl, SMALL)
+    fr.draw(views, 0.3)
+    fr.target.resolve()
+    rgba = np.frombuffer(fr.target.resolved.read(components=4), np.uint8).reshape(SMALL[1], SMALL[0], 4)
+    fr.release()
+    assert rgba[..., 3].min() == 255

@@ -633,6 +633,7 @@ class EditorApp:
             s.redo() if io.key_shift else s.undo()
 
     def gui(self) -> None:
+        _clear_in_window_colour()
         self.shortcuts()
 
 
@@ -642,6 +643,28 @@ def _drag_x(implot, ident: int, x: float):
     if isinstance(out, tuple):
         return (out[0], out[1])
     return (False, x)
+
+
+def _docked_without_background(label: str, fn):
+    """``fn`` for a dockable window that has no background of its own while docked.
+
+    Docked windows tile the screen without overlapping, so the window clear (in
+    the theme's window colour, see :func:`_clear_in_window_colour`) is their
+    background: on a software rasteriser the backgrounds cost a third of a frame.
+    Floating windows keep theirs.
+    """
+    def call():
+        from imgui_bundle import hello_imgui, imgui
+        fn()
+        flags = imgui.WindowFlags_.no_background.value if imgui.is_window_docked() else 0
+        hello_imgui.get_runner_params().docking_params.dockable_window_of_name(label).imgui_window_flags = flags
+    return call
+
+
+def _clear_in_window_colour() -> None:
+    from imgui_bundle import hello_imgui, imgui
+    c = imgui.get_style().color_(imgui.Col_.window_bg)
+    hello_imgui.get_runner_params().imgui_window_params.background_color = imgui.ImVec4(c.x, c.y, c.z, 1.0)
 
 
 def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
@@ -655,6 +678,11 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     params.ini_folder_type = hello_imgui.IniFolderType.absolute_path
     params.ini_filename = str(state_folder() / "layout.ini")
     params.fps_idling.enable_idling = False
+    # No pass-through central node: that would paint the whole dock space in the window colour.
+    params.docking_params.main_dock_space_node_flags = imgui.DockNodeFlags_.none.value
+    # The window holds only the interface (the 3-D views are antialiased in their own
+    # targets): a multisampled window multiplies every UI fill on a software rasteriser.
+    params.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
     params.callbacks.post_init = app.post_init
     params.callbacks.pre_new_frame = app.guarded("frame", app.pre_new_frame)
     params.callbacks.show_gui = app.gui
@@ -671,7 +699,7 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     ]
 
     def window(label, space, fn):
-        return hello_imgui.DockableWindow(label, space, app.guarded(label, fn))
+        return hello_imgui.DockableWindow(label, space, _docked_without_background(label, app.guarded(label, fn)))
 
     params.docking_params.dockable_windows = [
         window("Main view", "MainDockSpace", app.main_view),

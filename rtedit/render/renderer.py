@@ -221,12 +221,17 @@ class Renderer:
         prog["grid_step"].value = float(scene.grid_step)
         prog["ground_color"].value = (0.20, 0.215, 0.24)
         prog["line_color"].value = (0.36, 0.38, 0.42)
-        self.ctx.enable(self.moderngl.BLEND)
-        self.ctx.blend_func = self.moderngl.SRC_ALPHA, self.moderngl.ONE_MINUS_SRC_ALPHA
+        self._blend_over()
         vao = self.ctx.vertex_array(prog, [(self._quad, "2f", "in_corner")])
         vao.render(self.moderngl.TRIANGLES)
         vao.release()
         self.ctx.disable(self.moderngl.BLEND)
+
+    def _blend_over(self) -> None:
+        """Blend colour over what is drawn, keeping the image opaque (the editor shows it blended)."""
+        mgl = self.moderngl
+        self.ctx.enable(mgl.BLEND)
+        self.ctx.blend_func = mgl.SRC_ALPHA, mgl.ONE_MINUS_SRC_ALPHA, mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA
 
     def _shadows(self, layer: SkeletonLayer, scene: Scene, vp: bytes) -> None:
         gpu = self._skeleton_gpu(layer)
@@ -234,8 +239,7 @@ class Renderer:
         layer.recon.bind(prog)
         prog["view_projection"].write(vp)
         prog["ground_height"].value = float(scene.ground_height)
-        self.ctx.enable(self.moderngl.BLEND)
-        self.ctx.blend_func = self.moderngl.SRC_ALPHA, self.moderngl.ONE_MINUS_SRC_ALPHA
+        self._blend_over()
         self.ctx.depth_mask = False
         vao.render(self.moderngl.TRIANGLES, instances=gpu["n_joints"])
         self.ctx.depth_mask = True
