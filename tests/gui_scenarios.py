@@ -153,6 +153,45 @@ def scenario_demo(ctx, app, out):
     out["fps"] = app.fps()
 
 
+def scenario_drop(ctx, app, out):
+    import threading
+
+    import glfw
+    from imgui_bundle import glfw_utils
+
+    from xdnd import drop_files
+    s = app.session
+    settle(ctx, app)
+    paths = []
+    for style in ("walk", "run"):
+        p = WORKDIR / f"dropped-{style}.bvh"
+        write_bvh(generate(style), p)
+        paths.append(str(p))
+    xid = glfw.get_x11_window(glfw_utils.glfw_window_hello_imgui())
+
+    def drop(files):
+        done = {}
+        worker = threading.Thread(target=lambda: done.update(ok=drop_files(xid, files)))
+        worker.start()
+        while worker.is_alive():
+            ctx.yield_(1)
+        ctx.yield_(3)
+        return done.get("ok", False)
+
+    out["finished"] = drop(paths)
+    s.wait()
+    wait_processed(ctx, app)
+    out["names"] = list(s.names)
+    out["paths"] = list(s.paths)
+    out["components"] = s.results.model.n_components_ if s.results.model is not None else 0
+    model = s.results.model
+    broken = WORKDIR / "dropped-broken.bvh"
+    broken.write_text("HIERARCHY\nROOT Hips\n{\n\tOFSET 0 0 0\n")
+    out["broken_finished"] = drop([str(broken)])
+    out["errors"] = list(s.errors)
+    out["model_kept"] = s.results.model is model
+
+
 WORKDIR = Path(".")
 
 

@@ -122,6 +122,14 @@ def test_copy_and_add_a_component_of_another_model(display, workdir, tmp_path):
     assert any("has no component 9" in e for e in r["errors"])
 
 
+def test_files_dropped_on_the_window_open(display, workdir, tmp_path):
+    r = scenario("drop", display, workdir, tmp_path)
+    assert r["finished"] and r["names"] == ["dropped-walk", "dropped-run"] and r["components"] == 5
+    assert r["paths"] == [str((workdir / n).resolve()) for n in ("dropped-walk.bvh", "dropped-run.bvh")]
+    assert r["broken_finished"] and r["model_kept"]
+    assert any(e.endswith("dropped-broken.bvh:4:2: expected 'OFFSET', found 'OFSET'") for e in r["errors"])
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

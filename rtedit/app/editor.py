@@ -45,6 +45,7 @@ class EditorApp:
         self.recovery_offered = recovery_path().exists()
         self.draw_views = True     # off only to measure the GUI's own cost (benchmarks)
         self.video = None          # a running VideoExport
+        self.dropped: list[str] = []  # paths dropped on the window, opened on the next frame
 
     # ----- GL -----------------------------------------------------------------------------------
     def post_init(self) -> None:
@@ -54,6 +55,24 @@ class EditorApp:
         self.ctx = attach_context()
         self.renderer = Renderer(self.ctx)
         self.scenes = EditorScenes(self.ctx, self.session, self.renderer)
+        self._accept_drops()
+
+    def _accept_drops(self) -> None:
+        """Files dropped on the window open through the same loader as the command line.
+
+        imgui-bundle links GLFW dynamically and points the ``glfw`` package at
+        that library, so the callback lands on hello_imgui's own window.
+        """
+        import glfw
+        from imgui_bundle import glfw_utils
+        glfw.set_drop_callback(glfw_utils.glfw_window_hello_imgui(), lambda _window, paths: self.dropped.extend(paths))
+
+    def open_dropped(self, paths: list[str]) -> None:
+        """One project (``.json``) loads as a project; motion files open (and join) as motions."""
+        if len(paths) == 1 and paths[0].lower().endswith(".json"):
+            self.session.load_project(paths[0])
+        else:
+            self.session.open_files(paths)
 
     def _target(self, attr: str, size):
         from rtedit.render.compose import FrameRenderer
@@ -69,6 +88,9 @@ class EditorApp:
     # ----- frame ----------------------------------------------------------------------------------
     def pre_new_frame(self) -> None:
         s = self.session
+        if self.dropped:
+            paths, self.dropped = self.dropped, []
+            self.open_dropped(paths)
         s.poll()
         from imgui_bundle import imgui
         dt = imgui.get_io().delta_time if self.frames else 0.0
