@@ -192,6 +192,31 @@ def scenario_drop(ctx, app, out):
     out["model_kept"] = s.results.model is model
 
 
+def scenario_merge(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    before = s.results.processed.rotations.copy()
+    show(ctx, "Edits")
+    ctx.item_click("**/1##merge0")
+    ctx.item_input_value("**/##mergeweights", "1")
+    ctx.item_click("**/Merge ticked")  # one component ticked: refused
+    ctx.item_click("**/4##merge3")
+    ctx.item_click("**/Merge ticked")  # two ticked, one weight: refused
+    ctx.yield_(2)
+    out["refused_records"] = len(s.state.records)
+    ctx.item_input_value("**/##mergeweights", "")
+    ctx.item_click("**/Merge ticked")
+    wait_processed(ctx, app)
+    ctx.yield_(3)
+    out["records"] = [r.to_dict() for r in s.state.records]
+    out["titles"] = [v.title for v in app.scenes.grid]
+    out["rotation_change"] = float(np.abs(s.results.processed.rotations - before).max())
+    out["errors"] = list(s.errors)
+    # The merged cell shows the motion of the sum of its members (Eq. 8).
+    merged = app.scenes.grid[0].tracks[0]
+    out["merged_mask"] = merged.mask.tolist()
+
+
 WORKDIR = Path(".")
 
 

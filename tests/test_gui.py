@@ -130,6 +130,18 @@ def test_files_dropped_on_the_window_open(display, workdir, tmp_path):
     assert any(e.endswith("dropped-broken.bvh:4:2: expected 'OFFSET', found 'OFSET'") for e in r["errors"])
 
 
+def test_merge_components_from_the_edits_panel(display, workdir, tmp_path):
+    r = scenario("merge", display, workdir, tmp_path)
+    assert r["refused_records"] == 0
+    assert any("tick two or more" in e for e in r["errors"])
+    assert any("merge has 2 components but 1 weights" in e for e in r["errors"])
+    assert r["records"] == [{"op": "merge", "components": [0, 3], "weights": None}]
+    assert r["titles"][0].startswith("component 1+4 (") and r["titles"][1].startswith("component 2 (")
+    assert len(r["titles"]) == 5 and r["titles"][-1] == "reconstruction"
+    assert r["merged_mask"] == [1.0, 0.0, 0.0, 1.0, 0.0]
+    assert r["rotation_change"] < 1e-9  # unit weights: the motion is unchanged (5.1.2)
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

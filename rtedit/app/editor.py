@@ -18,6 +18,7 @@ from rtedit.app.session import Session, recovery_path, state_folder
 from rtedit.edit.postprocess import PostOptions
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
+from rtedit.render.views import group_name
 
 
 class EditorApp:
@@ -40,6 +41,8 @@ class EditorApp:
         self.copy_path = ""
         self.copy_component = 1
         self.copy_gain = 1.0
+        self.merge_ticked: set[int] = set()  # shown components ticked for a merge
+        self.merge_weights = ""
         self.camera_delta = [0.0, 0.0, 1.0]   # yaw, pitch, zoom of the main view
         self.probe: dict = {}      # filled on the GL thread each frame, read by GUI tests
         self.recovery_offered = recovery_path().exists()
@@ -233,19 +236,26 @@ class EditorApp:
             return
         origin = imgui.get_cursor_screen_pos()
         self._show(self.grid)
+        draw = imgui.get_window_draw_list()
+        for cell, v in enumerate(self.scenes.grid):
+            colour = 0xFF40C8FF if cell == s.selected else 0xFFE6E4E1
+            draw.add_text(imgui.ImVec2(origin.x + v.viewport[0] + 6, origin.y + v.viewport[1] + 4), colour, v.title)
         if imgui.is_item_hovered():
             mouse = imgui.get_io().mouse_pos
             x, y = mouse.x - origin.x, mouse.y - origin.y
-            for i, v in enumerate(self.scenes.grid):
+            groups = [[i for i, _ in g] for g in self.scenes.groups.members]
+            for cell, v in enumerate(self.scenes.grid):
                 vx, vy, vw, vh = v.viewport
                 if vx <= x < vx + vw and vy <= y < vy + vh:
-                    k = s.results.model.n_components_
-                    if i < k:
-                        score = "" if s.results.scores is None else f", style score {s.results.scores[i]:.2f}"
-                        imgui.set_tooltip(f"component {i + 1}: {100 * s.results.model.explained_variance_[i]:.1f} % "
-                                          f"of the variance{score}\nclick to select")
+                    if cell < len(groups):
+                        members = groups[cell]
+                        score = "" if s.results.scores is None else \
+                            f", style score {max(s.results.scores[i] for i in members):.2f}"
+                        share = 100 * s.results.model.explained_variance_[members].sum()
+                        imgui.set_tooltip(f"component {group_name(members)}: {share:.1f} % of the variance{score}"
+                                          "\nclick to select")
                         if imgui.is_mouse_clicked(imgui.MouseButton_.left):
-                            s.selected = i
+                            s.selected = cell
                     else:
                         imgui.set_tooltip("reconstruction from all components")
 
@@ -257,10 +267,11 @@ class EditorApp:
             imgui.text("no decomposition yet")
             return
         suggested = s.suggested_components()
+        selected = self._selected_members()
         for i in range(k):
             imgui.push_id(f"c{i}")
             mark = "  (style)" if i in suggested else ""
-            sel = " <" if s.selected == i else ""
+            sel = " <" if i in selected else ""
             imgui.text(f"component {i + 1}{mark}{sel}")
             w = list(s.state.weights)
             o = list(s.state.offsets)
@@ -283,6 +294,14 @@ class EditorApp:
                 w2[i], o2[i] = 1.0, 0.0
                 s.apply(replace(s.state, weights=tuple(w2), offsets=tuple(o2)))
             imgui.pop_id()
+
+    def _selected_members(self) -> list[int]:
+        """Model components of the selected grid cell (several after a merge)."""
+        groups = self.scenes.groups if self.scenes else None
+        sel = self.session.selected
+        if sel is None or groups is None or sel >= len(groups.members):
+            return []
+        return [i for i, _ in groups.members[sel]]
 
     def _slider_edit(self, changed: bool, **values) -> None:
         from imgui_bundle import imgui
@@ -450,22 +469,26 @@ class EditorApp:
         for r in records:
             d = r.to_dict()
             comp = f" component {d['component'] + 1}" if "component" in d else ""
-            rest = ", ".join(f"{k} {v}" for k, v in d.items() if k not in ("op", "component") and v is not None)
-            imgui.bullet_text(f"{d['op']}{comp}: {rest}")
+            comp += f" components {group_name(d['components'])}" if "components" in d else ""
+            rest = ", ".join(f"{k} {v}" for k, v in d.items()
+                             if k not in ("op", "component", "components") and v is not None)
+            imgui.bullet_text(f"{d['op']}{comp}" + (f": {rest}" if rest else ""))
         if s.state.transfer is not None:
             t = s.state.transfer
             comps = t.components if t.components == "auto" else ",".join(str(c + 1) for c in t.components)
             imgui.bullet_text(f"transfer B -> A: components {comps}, {t.align_dof}, {t.timing} timing, "
                               f"lambda {s.state.amount:.2f}")
         imgui.separator()
+        self._merge_controls()
         sel = s.selected
         if sel is not None and s.range is not None:
             from rtedit.edit.operations import Replace, Scale
             a, b = s.range
-            if imgui.button(f"zero component {sel + 1} in {a}:{b}"):
+            name = group_name(self._selected_members())
+            if imgui.button(f"zero component {name} in {a}:{b}"):
                 s.push_record(Scale(sel, 0.0, (a, b)))
             imgui.same_line()
-            if imgui.button(f"copy {a}:{b} of component {sel + 1} to the playhead"):
+            if imgui.button(f"copy {a}:{b} of component {name} to the playhead"):
                 fps = s.results.model.data_.fps
                 s.push_record(Replace(sel, (a, b), int(s.playback.time * fps)))
         elif sel is None:
@@ -497,6 +520,40 @@ class EditorApp:
         imgui.same_line()
         if imgui.button("Re-decompose"):
             s.decompose()
+
+    def _merge_controls(self) -> None:
+        """Tick shown components, optionally give their weights, merge them into one (5.1.2)."""
+        from imgui_bundle import imgui
+        s = self.session
+        groups = self.scenes.groups.members if self.scenes and self.scenes.groups else ()
+        imgui.text("merge")
+        for shown, g in enumerate(groups):
+            imgui.same_line()
+            ticked, on = imgui.checkbox(f"{group_name([i for i, _ in g])}##merge{shown}", shown in self.merge_ticked)
+            if ticked:
+                self.merge_ticked = (self.merge_ticked | {shown}) if on else (self.merge_ticked - {shown})
+        imgui.same_line()
+        imgui.set_next_item_width(90)
+        _, self.merge_weights = imgui.input_text_with_hint("##mergeweights", "weights", self.merge_weights)
+        imgui.same_line()
+        if imgui.button("Merge ticked"):
+            self._guard(self._merge)
+
+    def _merge(self) -> None:
+        from rtedit.edit.operations import Merge
+        comps = tuple(sorted(self.merge_ticked))
+        if len(comps) < 2:
+            raise RteditError("tick two or more components to merge")
+        text = self.merge_weights.replace(",", " ").split()
+        try:
+            weights = tuple(float(w) for w in text) if text else None
+        except ValueError:
+            raise RteditError(f"merge weights must be numbers, one per ticked component, not {self.merge_weights!r}")
+        record = Merge(comps, weights)
+        self.session.edited(replace(self.session.state, records=self.session.state.records + (record,)))
+        self.session.push_record(record)
+        self.merge_ticked = set()
+        self.session.selected = comps[0]
 
     def file_panel(self) -> None:
         from imgui_bundle import imgui

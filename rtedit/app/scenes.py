@@ -32,6 +32,8 @@ class EditorScenes:
         self.processed: MotionTrack | None = None
         self.processed_motion = None
         self.grid: list[View] = []
+        self.groups = None  # Groups the grid shows (components after merges)
+        self.grid_records = None
         self.grid_size = None
         self.main_camera = None
 
@@ -48,7 +50,8 @@ class EditorScenes:
             self.preview_key = key
         if s.results.processed is not self.processed_motion:
             self._rebuild_processed()
-        if s.results.model is not None and (not self.grid or grid_size != self.grid_size):
+        if s.results.model is not None and (not self.grid or grid_size != self.grid_size
+                                            or s.state.records != self.grid_records):
             self._rebuild_grid(grid_size)
         self._live_weights()
         if self.main_camera is None and self.inputs:
@@ -116,10 +119,12 @@ class EditorScenes:
             self._release(v.tracks)
         self.grid = []
         self.grid_size = size
+        self.grid_records = s.state.records
         if model.data_.representation not in ("points", "markers"):
             return
         edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
-        self.grid = component_grid(self.ctx, model, size, sources=edited.sources)
+        self.groups = edited.groups
+        self.grid = component_grid(self.ctx, model, size, sources=edited.sources, groups=edited.groups)
 
     def _live_weights(self) -> None:
         s = self.session

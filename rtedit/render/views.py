@@ -30,21 +30,26 @@ def motions_view(ctx, items: list, size: tuple[int, int], *, labels=None, camera
 
 
 def component_grid(ctx, model, size: tuple[int, int], *, camera: dict | None = None, up: str = "y",
-                   ground: bool = True, sources=None, weights=None, offsets=None) -> list[View]:
+                   ground: bool = True, sources=None, weights=None, offsets=None, groups=None) -> list[View]:
     """One cell per component motion (Eq. 3: ``E{x} + P A u_i e_i``), the reconstruction last.
 
-    All cells share one camera framing, so the components compare at a glance.
+    ``groups`` (:class:`~rtedit.edit.operations.Groups`, after merges) shows
+    merged components as one cell, the motion of their sum (Eq. 8). All cells
+    share one camera framing, so the components compare at a glance.
     """
-    k = model.n_components_
-    cells = grid_viewports(k + 1, size)
-    tracks = [ModelTrack(ctx, model, components=[i], up=up, sources=sources, weights=weights, offsets=offsets)
-              for i in range(k)]
+    members = [[i for i, _ in g] for g in groups.members] if groups is not None else \
+        [[i] for i in range(model.n_components_)]
+    cells = grid_viewports(len(members) + 1, size)
+    tracks = [ModelTrack(ctx, model, components=m, up=up, sources=sources, weights=weights, offsets=offsets)
+              for m in members]
     tracks.append(ModelTrack(ctx, model, up=up, sources=sources, weights=weights, offsets=offsets,
                              color=PALETTE["result"]))
     cam = frame_view([tracks[-1]], cells[0][2:], **(camera or {}))
-    views = []
-    for i, (tr, cell) in enumerate(zip(tracks, cells)):
-        title = (f"component {i + 1} ({100 * model.explained_variance_[i]:.0f} %)" if i < k
-                 else "reconstruction")
-        views.append(View([tr], cam, cell, title=title, ground=ground))
-    return views
+    titles = [f"component {group_name(m)} ({100 * model.explained_variance_[m].sum():.0f} %)" for m in members]
+    return [View([tr], cam, cell, title=title, ground=ground)
+            for tr, cell, title in zip(tracks, cells, titles + ["reconstruction"])]
+
+
+def group_name(members) -> str:
+    """``2`` for component 2, ``2+3`` for components 2 and 3 merged (numbered from 1)."""
+    return "+".join(str(int(i) + 1) for i in members)
