@@ -217,6 +217,42 @@ def scenario_merge(ctx, app, out):
     out["merged_mask"] = merged.mask.tolist()
 
 
+def scenario_dialog(ctx, app, out):
+    """Browse... opens the system dialog (zenity here); the editor keeps drawing while it is open."""
+    import subprocess
+    import threading
+    s = app.session
+    settle(ctx, app)
+    path = WORKDIR / "from-dialog.bvh"
+    write_bvh(generate("run"), path)
+    show(ctx, "File")
+    ctx.item_click("**/Browse...")
+    frames_at_open = app.frames
+
+    def pick():
+        xdo = ["xdotool"]
+        window = subprocess.run(["timeout", "30", *xdo, "search", "--sync", "--name", "Open motion"],
+                                capture_output=True, text=True).stdout.split()[0]
+        for args in (["windowfocus", "--sync", window], ["key", "ctrl+l"], ["type", "--delay", "10", str(path)],
+                     ["key", "Return"]):
+            subprocess.run(xdo + args, check=True)
+            threading.Event().wait(0.4)
+
+    worker = threading.Thread(target=pick)
+    worker.start()
+    while worker.is_alive():
+        ctx.yield_(1)
+    out["frames_while_open"] = app.frames - frames_at_open
+    for _ in range(300):
+        ctx.yield_(1)
+        if s.names == ["from-dialog"]:
+            break
+    s.wait()
+    out["names"] = list(s.names)
+    out["paths"] = list(s.paths)
+    out["errors"] = list(s.errors)
+
+
 WORKDIR = Path(".")
 
 

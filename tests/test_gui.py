@@ -142,6 +142,14 @@ def test_merge_components_from_the_edits_panel(display, workdir, tmp_path):
     assert r["rotation_change"] < 1e-9  # unit weights: the motion is unchanged (5.1.2)
 
 
+def test_browse_opens_the_system_file_dialog_without_blocking(display, workdir, tmp_path):
+    require(shutil.which("zenity") is not None and shutil.which("xdotool") is not None,
+            "zenity and xdotool are not installed (apt-get install zenity xdotool)")
+    r = scenario("dialog", display, workdir, tmp_path)
+    assert r["names"] == ["from-dialog"] and r["paths"] == [str((workdir / "from-dialog.bvh").resolve())]
+    assert r["frames_while_open"] > 10 and not r["errors"]
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

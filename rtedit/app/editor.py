@@ -21,6 +21,9 @@ from rtedit.errors import RteditError
 from rtedit.render.views import group_name
 
 
+DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")  # what portable_file_dialogs runs on Linux
+
+
 class EditorApp:
     """The GUI around one session: views, panels, shortcuts, and probes for GUI tests."""
 
@@ -49,6 +52,7 @@ class EditorApp:
         self.draw_views = True     # off only to measure the GUI's own cost (benchmarks)
         self.video = None          # a running VideoExport
         self.dropped: list[str] = []  # paths dropped on the window, opened on the next frame
+        self.dialog = None            # an open system file dialog (portable_file_dialogs)
 
     # ----- GL -----------------------------------------------------------------------------------
     def post_init(self) -> None:
@@ -70,7 +74,13 @@ class EditorApp:
         from imgui_bundle import glfw_utils
         glfw.set_drop_callback(glfw_utils.glfw_window_hello_imgui(), lambda _window, paths: self.dropped.extend(paths))
 
-    def open_dropped(self, paths: list[str]) -> None:
+    def close(self) -> None:
+        """Before the window closes: no dialog left behind, the session closed cleanly."""
+        if self.dialog is not None:
+            self.dialog.kill()
+        self.session.close()
+
+    def open_paths(self, paths: list[str]) -> None:
         """One project (``.json``) loads as a project; motion files open (and join) as motions."""
         if len(paths) == 1 and paths[0].lower().endswith(".json"):
             self.session.load_project(paths[0])
@@ -93,7 +103,8 @@ class EditorApp:
         s = self.session
         if self.dropped:
             paths, self.dropped = self.dropped, []
-            self.open_dropped(paths)
+            self.open_paths(paths)
+        self._poll_dialog()
         s.poll()
         from imgui_bundle import imgui
         dt = imgui.get_io().delta_time if self.frames else 0.0
@@ -563,9 +574,15 @@ class EditorApp:
         imgui.same_line()
         if imgui.button("Open files"):
             paths = [p for p in self.open_path.replace(";", ",").split(",") if p.strip()]
-            s.open_files([p.strip() for p in paths])
-        if imgui.button("Browse..."):
-            self._dialog_open()
+            self.open_paths([p.strip() for p in paths])
+        if self.dialog is None:
+            if imgui.button("Browse..."):
+                self._dialog_open()
+        else:
+            imgui.text_disabled("the file dialog is open")
+            imgui.same_line()
+            if imgui.button("Close the dialog"):
+                self.dialog.kill()
         imgui.separator()
         imgui.set_next_item_width(-120)
         _, self.save_path = imgui.input_text("##project", self.save_path)
@@ -662,15 +679,25 @@ class EditorApp:
             self.session.report(str(e))
 
     def _dialog_open(self) -> None:
-        try:
-            from imgui_bundle import portable_file_dialogs as pfd
-            result = pfd.open_file("Open motion", str(Path.cwd()), ["Motion files", "*.bvh *.npz *.c3d *.trc"],
-                                   pfd.opt.multiselect).result()
-        except Exception as e:  # no dialog backend (zenity, kdialog) on this system
-            self.session.report(f"file dialog unavailable ({e}); type the path instead")
+        """Open the system's file dialog; it runs beside the editor, which keeps playing."""
+        import shutil
+        import sys
+        if self.dialog is not None:
             return
-        if result:
-            self.session.open_files(list(result))
+        if sys.platform.startswith("linux") and not any(shutil.which(t) for t in DIALOG_TOOLS):
+            self.session.report("no file dialog on this system (install zenity or kdialog); "
+                                "type the path, or drop the file on the window")
+            return
+        from imgui_bundle import portable_file_dialogs as pfd
+        self.dialog = pfd.open_file("Open motion", str(Path.cwd()),
+                                    ["Motion files and projects", "*.bvh *.npz *.c3d *.trc *.json", "All files", "*"],
+                                    pfd.opt.multiselect)
+
+    def _poll_dialog(self) -> None:
+        if self.dialog is not None and self.dialog.ready(0):
+            paths, self.dialog = list(self.dialog.result()), None
+            if paths:  # empty when cancelled
+                self.open_paths(paths)
 
     def errors_panel(self) -> None:
         from imgui_bundle import imgui
@@ -765,7 +792,7 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     params.callbacks.post_init = app.post_init
     params.callbacks.pre_new_frame = app.guarded("frame", app.pre_new_frame)
     params.callbacks.show_gui = app.gui
-    params.callbacks.before_exit = app.session.close
+    params.callbacks.before_exit = app.close
 
     def split(initial, new, direction, ratio):
         return hello_imgui.DockingSplit(initial, new, direction, ratio)
