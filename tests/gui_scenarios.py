@@ -253,6 +253,27 @@ def scenario_dialog(ctx, app, out):
     out["errors"] = list(s.errors)
 
 
+def scenario_swap(ctx, app, out):
+    s = app.session
+    settle(ctx, app)
+    before = s.results.processed
+    out["names_before"] = list(s.names)
+    show(ctx, "Transfer")
+    ctx.item_click("**/Swap A and B")
+    ctx.yield_(2)
+    s.wait()
+    wait_processed(ctx, app)
+    out["names"] = list(s.names)
+    out["transfer"] = s.state.transfer.to_dict() if s.state.transfer else None
+    out["frames"] = s.results.processed.n_frames
+    out["base_frames"] = s.motions[0].n_frames
+    out["before_frames"] = before.n_frames
+    out["lean"] = s.results.transfer.figures["result"]["trunk_lean"]
+    out["lean_base"] = s.results.transfer.figures["base"]["trunk_lean"]
+    out["lean_style"] = s.results.transfer.figures["style"]["trunk_lean"]
+    out["errors"] = list(s.errors)
+
+
 WORKDIR = Path(".")
 
 

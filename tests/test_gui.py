@@ -150,6 +150,14 @@ def test_browse_opens_the_system_file_dialog_without_blocking(display, workdir, 
     assert r["frames_while_open"] > 10 and not r["errors"]
 
 
+def test_swapping_a_and_b_turns_the_transfer_around(display, workdir, tmp_path):
+    r = scenario("swap", display, workdir, tmp_path)
+    assert r["names"] == r["names_before"][::-1] and not r["errors"]
+    assert r["transfer"]["components"] == "auto" and r["frames"] == r["base_frames"] != r["before_frames"]
+    # Now the sneak is the base and the walk gives the style: the result leans less than the sneak.
+    assert r["lean_style"] < r["lean"] < r["lean_base"]
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

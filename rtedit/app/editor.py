@@ -399,10 +399,18 @@ class EditorApp:
         from imgui_bundle import imgui
         s = self.session
         model = s.results.model
+        if model is None and s.working:
+            imgui.text("decomposing...")
+            return
         if model is None or len(model.data_.frame_ranges) < 2:
             imgui.text_wrapped("Open two motions (A, the base, and B, the style) to transfer style from B onto A.")
             return
         spec = s.state.transfer or TransferSpec()
+        imgui.text(f"direction: style of B ({s.names[1]}) onto A ({s.names[0]})")
+        imgui.same_line()
+        if imgui.button("Swap A and B"):
+            self._guard(s.swap_inputs)
+            return
         comps = spec.components if spec.components != "auto" else s.suggested_components()
         imgui.text("style component(s):")
         new = list(comps)

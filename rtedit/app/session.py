@@ -147,6 +147,24 @@ class Session:
         self._reset_edits()
         self.decompose()
 
+    def swap_inputs(self) -> None:
+        """Turn the transfer's direction: B becomes the base and A the style.
+
+        The clips are prepared relative to the base, so they are joined and
+        decomposed again (in the background); a transfer is kept with its
+        settings, its components re-picked automatically (the new
+        decomposition numbers them anew) and its frame range dropped (it
+        counted frames of the old base). Undo history starts afresh.
+        """
+        if len(self.motions) != 2:
+            raise RteditError("swapping A and B needs two open motions")
+        transfer = self.state.transfer
+        self.paths, self.motions, self.names = self.paths[::-1], self.motions[::-1], self.names[::-1]
+        self._reset_edits()
+        if transfer is not None:
+            self.state = EditState(transfer=replace(transfer, components="auto", frames=None))
+        self.decompose()
+
     def _reset_edits(self) -> None:
         self.state = EditState()
         self.undo_stack.clear()
