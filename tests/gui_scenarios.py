@@ -274,6 +274,25 @@ def scenario_swap(ctx, app, out):
     out["errors"] = list(s.errors)
 
 
+def scenario_curves(ctx, app, out):
+    """The joined clips' ranges are tinted bands behind the component curves."""
+    s = app.session
+    settle(ctx, app)
+    show(ctx, "Curves")
+    app.probe["want_screen"] = True
+    ctx.yield_(3)
+    screen, bands = app.probe["screen"], app.probe["clip_bands"]
+    out["bands"] = bands
+    out["ranges"] = [list(r) for r in s.results.model.data_.frame_ranges]
+    colours = []
+    for x0, y0, x1, y1 in bands:
+        patch = screen[int(y0) + 18:int(y1) - 2, int(x0) + 2:int(x1) - 2].reshape(-1, 3)
+        colours.append(np.median(patch, axis=0).tolist())
+    out["band_colours"] = colours
+    x0, y0, x1, y1 = bands[0]
+    out["outside_colour"] = np.median(screen[int(y1) + 30:int(y1) + 34, int(x0):int(x1)].reshape(-1, 3), axis=0).tolist()
+
+
 WORKDIR = Path(".")
 
 

@@ -158,6 +158,18 @@ def test_swapping_a_and_b_turns_the_transfer_around(display, workdir, tmp_path):
     assert r["lean_style"] < r["lean"] < r["lean_base"]
 
 
+def test_curves_shade_the_joined_clips(display, workdir, tmp_path):
+    r = scenario("curves", display, workdir, tmp_path)
+    (a, b), (c, d) = r["ranges"]
+    walk, sneak = r["bands"]
+    assert b == c and abs(walk[2] - sneak[0]) < 1.0  # the bands meet where the clips join
+    assert (walk[2] - walk[0]) / (sneak[2] - sneak[0]) == pytest.approx((b - a) / (d - c), rel=0.02)
+    blue, green = (np.array(col) for col in r["band_colours"])
+    outside = np.array(r["outside_colour"])
+    assert blue[2] > blue[1] and green[1] > green[2]  # first clip tinted blue, second green
+    assert np.abs(blue - outside).max() > 8 and np.abs(green - outside).max() > 8
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

@@ -21,6 +21,7 @@ from rtedit.errors import RteditError
 from rtedit.render.views import group_name
 
 
+CLIP_TINTS = (0x38E0904A, 0x3850C060)  # ImGui ABGR: blue, green, at 22 % opacity
 DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")  # what portable_file_dialogs runs on Linux
 
 
@@ -354,6 +355,11 @@ class EditorApp:
         if changed:
             pb.time = frame / fps
             pb.playing = False
+        if s.range is not None and n > 1:  # the frame range ranged edits act on, over the base clip
+            lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+            a, b = (min(max(f, 0), n - 1) / (n - 1) for f in s.range)
+            imgui.get_window_draw_list().add_rect_filled(imgui.ImVec2(lo.x + a * (hi.x - lo.x), lo.y),
+                                                         imgui.ImVec2(lo.x + b * (hi.x - lo.x), hi.y), 0x5030C0FF)
 
     def step(self, frames: int) -> None:
         s = self.session
@@ -371,8 +377,8 @@ class EditorApp:
         avail = imgui.get_content_region_avail()
         if implot.begin_plot("components u_i(t)", imgui.ImVec2(avail.x, max(avail.y - 28, 80))):
             implot.setup_axes("frame", "u")
-            for c, (a, b) in enumerate(model.data_.frame_ranges):
-                implot.plot_inf_lines(f"{model.data_.names[c]} {a}:{b}", np.array([a, b], dtype=np.float64))
+            implot.setup_legend(implot.Location_.east, implot.LegendFlags_.outside.value)
+            self._shade_clips(implot, model.data_)
             for i in range(u.shape[1]):
                 implot.plot_line(f"u{i + 1}", np.ascontiguousarray(u[:, i]))
             frame = s.playback.time * model.data_.fps
@@ -394,6 +400,22 @@ class EditorApp:
         if s.range is not None:
             imgui.same_line()
             imgui.text(f"{s.range[0]}:{s.range[1]}")
+
+    def _shade_clips(self, implot, fd) -> None:
+        """The joined clips' frame ranges as tinted bands behind the curves, named (the paper's Fig. 3)."""
+        from imgui_bundle import imgui
+        limits = implot.get_plot_limits()
+        implot.push_plot_clip_rect()
+        draw = implot.get_plot_draw_list()
+        bands = []
+        for c, (a, b) in enumerate(fd.frame_ranges):
+            top_left = implot.plot_to_pixels(float(a), limits.y.max)
+            bottom_right = implot.plot_to_pixels(float(b), limits.y.min)
+            draw.add_rect_filled(top_left, bottom_right, CLIP_TINTS[c % len(CLIP_TINTS)])
+            draw.add_text(imgui.ImVec2(top_left.x + 4, top_left.y + 2), 0xFFD0D0D0, f"{fd.names[c]} {a}:{b}")
+            bands.append((top_left.x, top_left.y, bottom_right.x, bottom_right.y))
+        implot.pop_plot_clip_rect()
+        self.probe["clip_bands"] = bands
 
     def transfer_panel(self) -> None:
         from imgui_bundle import imgui
@@ -859,8 +881,15 @@ def run(session: Session, *, test=None, size=(1600, 960)) -> EditorApp:
                 queued["done"] = True
                 imgui.test_engine.queue_tests(hello_imgui.get_imgui_test_engine(), imgui.test_engine.TestGroup.tests)
 
+        def read_screen():  # on the GL thread, for tests that look at the whole window
+            if app.probe.get("want_screen"):
+                w, h = app.ctx.screen.size
+                data = np.frombuffer(app.ctx.screen.read(components=3, alignment=1), np.uint8)
+                app.probe["screen"] = data.reshape(h, w, 3)[::-1].copy()
+
         params.callbacks.register_tests = register
         params.callbacks.pre_new_frame = pre
+        params.callbacks.before_swap = read_screen
     addons = immapp.AddOnsParams()
     addons.with_implot = True
     immapp.run(params, addons)
