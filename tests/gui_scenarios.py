@@ -293,6 +293,27 @@ def scenario_curves(ctx, app, out):
     out["outside_colour"] = np.median(screen[int(y1) + 30:int(y1) + 34, int(x0):int(x1)].reshape(-1, 3), axis=0).tolist()
 
 
+def scenario_redecompose(ctx, app, out):
+    """Re-decompose with another k and representation: the old result stays until the new one is ready."""
+    s = app.session
+    settle(ctx, app)
+    old = s.results.model
+    show(ctx, "Edits")
+    ctx.combo_click("representation/quaternions")
+    ctx.item_input_value("**/components", 4)
+    ctx.item_click("**/Re-decompose")
+    out["old_kept_while_working"] = s.working and s.results.model is old
+    s.wait()
+    wait_processed(ctx, app)
+    ctx.yield_(3)
+    model = s.results.model
+    out["representation"] = model.data_.representation
+    out["k"] = model.n_components_
+    out["weights"] = len(s.state.weights)
+    out["processed"] = s.processed_is_current and s.results.processed is not None
+    out["errors"] = list(s.errors)
+
+
 WORKDIR = Path(".")
 
 

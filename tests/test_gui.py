@@ -170,6 +170,12 @@ def test_curves_shade_the_joined_clips(display, workdir, tmp_path):
     assert np.abs(blue - outside).max() > 8 and np.abs(green - outside).max() > 8
 
 
+def test_re_decompose_with_another_k_and_representation(display, workdir, tmp_path):
+    r = scenario("redecompose", display, workdir, tmp_path)
+    assert r["old_kept_while_working"] and r["representation"] == "quaternions" and r["k"] == 4
+    assert r["weights"] == 4 and r["processed"] and not r["errors"]
+
+
 def test_headless_demo_renders_a_video(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     out = tmp_path / "demo.mp4"

@@ -18,6 +18,7 @@ from rtedit.app.session import Session, recovery_path, state_folder
 from rtedit.edit.postprocess import PostOptions
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
+from rtedit.motion.representations import REPRESENTATIONS
 from rtedit.render.views import group_name
 
 
@@ -556,8 +557,19 @@ class EditorApp:
         imgui.same_line()
         imgui.set_next_item_width(100)
         _, seed = imgui.input_int("seed", s.settings["seed"])
-        if k != s.settings["n_components"] or seed != s.settings["seed"]:
-            s.settings.update(n_components=k, seed=seed)
+        imgui.same_line()
+        imgui.set_next_item_width(120)
+        representation = s.settings["representation"]
+        if imgui.begin_combo("representation", representation):
+            for name in REPRESENTATIONS:
+                if imgui.selectable(name, name == representation)[0]:
+                    representation = name
+            imgui.end_combo()
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("points: live GPU preview and component grid; rotation representations show the "
+                              "processed result only")
+        if (k, seed, representation) != (s.settings["n_components"], s.settings["seed"], s.settings["representation"]):
+            s.settings.update(n_components=k, seed=seed, representation=representation)
         imgui.same_line()
         if imgui.button("Re-decompose"):
             s.decompose()

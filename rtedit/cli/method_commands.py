@@ -12,6 +12,7 @@ import warnings
 from pathlib import Path
 
 from rtedit.errors import RteditError
+from rtedit.motion.representations import REPRESENTATIONS
 
 
 def _print_json(obj) -> None:
@@ -48,7 +49,7 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
                        help=f"number of components (default {default_k or 'from --variance'})")
     group.add_argument("--variance", type=float, default=None, metavar="V",
                        help="choose K as the smallest number holding this variance share (e.g. 0.95)")
-    p.add_argument("--representation", choices=["points", "quaternions", "euler", "expmap"], default="points")
+    p.add_argument("--representation", choices=list(REPRESENTATIONS), default="points")
     p.add_argument("--seed", type=int, default=0, help="FastICA seed (default 0)")
     p.add_argument("--facing", choices=["auto", "clip", "frame", "none"], default="auto",
                    help="turn clips to a common facing: per clip, per frame, auto (per frame for turning clips)")
