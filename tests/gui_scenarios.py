@@ -297,12 +297,17 @@ def scenario_redecompose(ctx, app, out):
     """Re-decompose with another k and representation: the old result stays until the new one is ready."""
     s = app.session
     settle(ctx, app)
+    import threading
     old = s.results.model
+    hold = threading.Event()  # keeps the one worker busy, as a slow machine would
+    s._submit("held", hold.wait, lambda _: None)
     show(ctx, "Edits")
     ctx.combo_click("representation/quaternions")
     ctx.item_input_value("**/components", 4)
     ctx.item_click("**/Re-decompose")
-    out["old_kept_while_working"] = s.working and s.results.model is old
+    ctx.yield_(3)
+    out["old_kept_while_working"] = s.working and s.results.model is old and app.scenes.grid != []
+    hold.set()
     s.wait()
     wait_processed(ctx, app)
     ctx.yield_(3)

@@ -48,7 +48,7 @@ def test_real_clip_frames_itself_on_every_frame(gl, mocap):
         span = (rows[-1] - rows[0] + 1) / size[1]
         assert 0.4 <= span <= 0.9, f"frame {f}: character spans {100 * span:.0f} % of the height"
         assert rows[0] > 0 and rows[-1] < size[1] - 1 and cols[0] > 0 and cols[-1] < size[0] - 1, f"clipped at {f}"
-        screen = views[0]._camera_now.project(track.positions_at(f), *size)
+        screen = views[0].camera_now.project(track.positions_at(f), *size)
         assert screen[head, 1] < min(screen[feet, 1]), f"head not above the feet at frame {f}"
     fr.release()
 

@@ -36,6 +36,9 @@ class EditorApp:
         self.scenes = None
         self.main = None          # FrameRenderer of the main view
         self.grid = None          # FrameRenderer of the component grid
+        self.main_size = None     # pixel sizes the panels had on the previous frame
+        self.grid_size = None
+        self.main_views_drawn: list = []
         self.frames = 0
         self.fps_times: list[float] = []
         self.slider_before = None
@@ -150,7 +153,7 @@ class EditorApp:
         if self.ctx is None or not self.draw_views:
             return
         s = self.session
-        main_size, grid_size = getattr(self, "main_size", None), getattr(self, "grid_size", None)
+        main_size, grid_size = self.main_size, self.grid_size
         if main_size is not None:
             fr = self._target("main", main_size)
             self.scenes.update(fr.size, self.grid.size if self.grid else (640, 360))
@@ -178,7 +181,7 @@ class EditorApp:
         avail = imgui.get_content_region_avail()
         self.main_size = (avail.x, max(avail.y - 24, 64))
         s = self.session
-        views = getattr(self, "main_views_drawn", None)
+        views = self.main_views_drawn
         status = "no motion open" if not views else (
             "result: processed (what Export writes)" if s.processed_is_current else
             "result: PREVIEW, unprocessed (post-processing is running)" if s.working else "result: preview")
@@ -200,10 +203,10 @@ class EditorApp:
         """Character labels over the main view, at the projected top of each character."""
         from imgui_bundle import imgui
         draw = imgui.get_window_draw_list()
-        cam = getattr(views[0], "_camera_now", views[0].camera)
+        cam = views[0].camera_now or views[0].camera
         for tr in views[0].tracks:
             label = tr.layer.label
-            top = tr.positions_at(getattr(tr, "current", 0.0))
+            top = tr.positions_at(tr.current)
             x, y = cam.project(top[np.argmax(top[:, 1])][None], *size)[0]
             width = imgui.calc_text_size(label).x
             draw.add_text(imgui.ImVec2(origin.x + x - width / 2, origin.y + y - 28), 0xFFEEEEEE, label)
@@ -232,7 +235,7 @@ class EditorApp:
             preview.set_frame(t)
             self.probe["preview_gpu"] = self.renderer.capture(preview.layer.recon)
             self.probe["preview_cpu"] = preview.positions_at(t)
-            self.probe["screen_result"] = views[0]._camera_now.project(self.probe["preview_gpu"], *fr.size)
+            self.probe["screen_result"] = views[0].camera_now.project(self.probe["preview_gpu"], *fr.size)
 
     def grid_view(self) -> None:
         from imgui_bundle import imgui

@@ -36,6 +36,8 @@ class EditorScenes:
         self.grid_records = None
         self.grid_size = None
         self.main_camera = None
+        self._main_key = None
+        self._main_view = None
 
     # ----- rebuilding ------------------------------------------------------------------------
     def update(self, main_size, grid_size) -> None:
@@ -157,7 +159,7 @@ class EditorScenes:
         if not tracks or self.main_camera is None:
             return []
         key = (tuple(id(t) for t in tracks), tuple(size))
-        if getattr(self, "_main_key", None) != key:
+        if self._main_key != key:
             self._main_key = key
             self._main_view = View(tracks, self.main_camera, (0, 0) + tuple(size))
         return [self._main_view]

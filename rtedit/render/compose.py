@@ -26,6 +26,11 @@ class View:
         Drawn at the top of the viewport.
     follow : bool
         Move the camera target with the tracks' mean root position.
+    floor, body_size : float
+        The ground height and the first track's body height, measured on the
+        first draw.
+    camera_now : Camera
+        The camera of the last draw (following the tracks), for labels.
     """
 
     tracks: list
@@ -34,6 +39,9 @@ class View:
     title: str = ""
     follow: bool = True
     ground: bool = True
+    floor: float | None = None
+    body_size: float | None = None
+    camera_now: Camera | None = None
 
 
 def arrange_side_by_side(tracks: list, spacing: float = 0.75) -> None:
@@ -75,7 +83,7 @@ def frame_view(tracks: list, size: tuple[int, int], *, preset: str = "three-quar
 def _pose_relative(track, t: float) -> np.ndarray:
     p = track.positions_at(t)
     c = p.mean(axis=0) * np.array([1.0, 0.0, 1.0])
-    return p - c + getattr(track, "offset", np.zeros(3)) * np.array([1.0, 0.0, 1.0])
+    return p - c + track.offset * np.array([1.0, 0.0, 1.0])
 
 
 def _center(tracks, t: float) -> np.ndarray:
@@ -120,9 +128,9 @@ class FrameRenderer:
             cam = view.camera
             if view.follow:
                 cam = cam.follow(_center(view.tracks, time_s * first.fps))
-            if getattr(view, "floor", None) is None:
+            if view.floor is None:
                 view.floor = ground_height(view.tracks)
-            if getattr(view, "body_size", None) is None:
+            if view.body_size is None:
                 view.body_size = _body_size(first)
             x, y, vw, vh = view.viewport
             scene = Scene([tr.layer for tr in view.tracks], cam, ground=view.ground, ground_height=view.floor,
@@ -130,7 +138,7 @@ class FrameRenderer:
             viewport = (x, h - y - vh, vw, vh)
             self.renderer.splat(scene, viewport)  # compute work first: llvmpipe waits for prior draws
             scenes.append((view, scene, viewport))
-            view._camera_now = cam
+            view.camera_now = cam
         self.target.msaa.use()
         self.ctx.clear(0.07, 0.075, 0.085, 1.0)
         for view, scene, viewport in scenes:
@@ -172,12 +180,12 @@ def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
         x, y, vw, vh = view.viewport
         if view.title:
             draw.text((x + 8, y + 6), view.title, fill=(225, 228, 235), font=font)
-        cam = getattr(view, "_camera_now", view.camera)
+        cam = view.camera_now or view.camera
         for tr in view.tracks:
-            label = getattr(tr.layer, "label", "")
+            label = tr.layer.label
             if not label:
                 continue
-            top = tr.positions_at(getattr(tr, "current", 0.0))
+            top = tr.positions_at(tr.current)
             anchor = top[np.argmax(top[:, 1])] + np.array([0.0, 0.08 * _body_size(tr), 0.0])
             px = cam.project(anchor[None], vw, vh)[0]
             tw = draw.textlength(label, font=font)

@@ -73,6 +73,8 @@ class Track:
     n_frames = 0
     fps = 30.0
     up = "y"
+    current = 0.0  # the frame last drawn
+    offset = np.zeros(3)  # world placement, set by place()
 
     def set_frame(self, t: float) -> None:
         raise NotImplementedError
@@ -96,7 +98,7 @@ class Track:
         self.layer.recon.set_world(world_matrix(self.up, self.offset))
 
     def _world(self, p: np.ndarray) -> np.ndarray:
-        m = world_matrix(self.up, getattr(self, "offset", (0.0, 0.0, 0.0)))
+        m = world_matrix(self.up, self.offset)
         return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1) @ m
 
 
