@@ -12,13 +12,18 @@ const float EDGE_SHARE = 1.0 / 8.0;
 
 float luma(vec3 c) { return dot(c, vec3(0.299, 0.587, 0.114)); }
 
+vec3 tap(ivec2 c, ivec2 last) { return texelFetch(image, clamp(c, ivec2(0), last), 0).rgb; }
+
 void main() {
-    // Neighbour taps at texel centres: the sampler clamps at the image's edges.
-    vec3 m = textureLod(image, v_uv, 0.0).rgb;
-    float lnw = luma(textureLodOffset(image, v_uv, 0.0, ivec2(-1, -1)).rgb);
-    float lne = luma(textureLodOffset(image, v_uv, 0.0, ivec2(1, -1)).rgb);
-    float lsw = luma(textureLodOffset(image, v_uv, 0.0, ivec2(-1, 1)).rgb);
-    float lse = luma(textureLodOffset(image, v_uv, 0.0, ivec2(1, 1)).rgb);
+    // Neighbour taps at texel centres, fetched (no filtering: far cheaper on a software
+    // rasteriser) and clamped at the image's edges.
+    ivec2 c = ivec2(gl_FragCoord.xy);
+    ivec2 last = textureSize(image, 0) - 1;
+    vec3 m = tap(c, last);
+    float lnw = luma(tap(c + ivec2(-1, -1), last));
+    float lne = luma(tap(c + ivec2(1, -1), last));
+    float lsw = luma(tap(c + ivec2(-1, 1), last));
+    float lse = luma(tap(c + ivec2(1, 1), last));
     float lm = luma(m);
     float lo = min(lm, min(min(lnw, lne), min(lsw, lse)));
     float hi = max(lm, max(max(lnw, lne), max(lsw, lse)));

@@ -235,3 +235,18 @@ def test_rendered_images_are_opaque(gl):
     rgba = np.frombuffer(fr.target.resolved.read(components=4), np.uint8).reshape(SMALL[1], SMALL[0], 4)
     fr.release()
     assert rgba[..., 3].min() == 255
+
+
+def test_fxaa_blends_edges_and_leaves_flat_areas(gl):
+    from scipy.ndimage import binary_dilation
+    views = motions_view(gl, [generate("walk")], SMALL, ground=False)
+    plain, smooth = (FrameRenderer(gl, SMALL, antialias=mode) for mode in ("none", "fxaa"))
+    a, b = plain.image(views, 0.3, labels=False).astype(int), smooth.image(views, 0.3, labels=False).astype(int)
+    plain.release()
+    smooth.release()
+    changed = np.abs(a - b).max(axis=-1) > 0
+    character = _character_mask(a)
+    near = binary_dilation(character, iterations=2)
+    assert not changed[~near].any()  # far from any edge nothing moves
+    silhouette = near & ~character
+    assert changed.sum() > 50 and changed[silhouette].mean() > 0.2  # the silhouette is blended

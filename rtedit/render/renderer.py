@@ -48,7 +48,7 @@ class Target:
     ----------
     antialias : {"auto", "msaa", "fxaa", "none"}
         ``msaa``: 4x multisampling, the best edges (about 2-3x the frame time
-        in software rendering); ``fxaa``: one post pass (about 10-17 ms at
+        in software rendering); ``fxaa``: one post pass (about 20 ms at
         1280x720 on llvmpipe); ``none``; ``auto`` (default): ``msaa`` on a
         hardware GPU, ``none`` on a software rasteriser, where interaction
         comes first.
