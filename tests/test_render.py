@@ -250,3 +250,18 @@ def test_fxaa_blends_edges_and_leaves_flat_areas(gl):
     assert not changed[~near].any()  # far from any edge nothing moves
     silhouette = near & ~character
     assert changed.sum() > 50 and changed[silhouette].mean() > 0.2  # the silhouette is blended
+
+
+def test_labels_of_characters_standing_together_do_not_overlap(gl):
+    from rtedit.render.compose import label_places
+    walk = generate("walk")
+    fr = FrameRenderer(gl, SMALL)
+    views = motions_view(gl, [walk, walk], SMALL, labels=["A: walk", "B: the same walk"], overlay=True)
+    fr.draw(views, 0.5)
+    (ax, ay), (bx, by) = label_places(views[0], views[0].tracks, [60.0, 90.0], 14.0)
+    assert by == ay - 14.0 and abs((ax + 30) - (bx + 45)) < 1e-6  # the second moves up a line, still centred
+    apart = motions_view(gl, [walk, walk], SMALL, labels=["A", "B"])
+    fr.draw(apart, 0.5)
+    fr.release()
+    (_, ay), (_, by) = label_places(apart[0], apart[0].tracks, [10.0, 10.0], 14.0)
+    assert abs(ay - by) < 3.0  # side by side: both at their character's head

@@ -197,19 +197,18 @@ class EditorApp:
                 self.camera_delta[1] += io.mouse_delta.y * 0.3
             if io.mouse_wheel:
                 self.camera_delta[2] *= 0.9 ** io.mouse_wheel
-        self._labels(views, origin, self.main.size)
+        self._labels(views, origin)
 
-    def _labels(self, views, origin, size) -> None:
+    def _labels(self, views, origin) -> None:
         """Character labels over the main view, at the projected top of each character."""
         from imgui_bundle import imgui
+
+        from rtedit.render.compose import label_places
         draw = imgui.get_window_draw_list()
-        cam = views[0].camera_now or views[0].camera
-        for tr in views[0].tracks:
-            label = tr.layer.label
-            top = tr.positions_at(tr.current)
-            x, y = cam.project(top[np.argmax(top[:, 1])][None], *size)[0]
-            width = imgui.calc_text_size(label).x
-            draw.add_text(imgui.ImVec2(origin.x + x - width / 2, origin.y + y - 28), 0xFFEEEEEE, label)
+        tracks = [tr for tr in views[0].tracks if tr.layer.label]
+        widths = [imgui.calc_text_size(tr.layer.label).x for tr in tracks]
+        for tr, (x, y) in zip(tracks, label_places(views[0], tracks, widths, imgui.get_text_line_height() + 2)):
+            draw.add_text(imgui.ImVec2(origin.x + x, origin.y + y), 0xFFEEEEEE, tr.layer.label)
 
     def _restore_gl(self) -> None:
         """Give the window's framebuffer and state back to ImGui after an offscreen draw."""

@@ -180,14 +180,29 @@ def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
         x, y, vw, vh = view.viewport
         if view.title:
             draw.text((x + 8, y + 6), view.title, fill=(225, 228, 235), font=font)
-        cam = view.camera_now or view.camera
-        for tr in view.tracks:
-            label = tr.layer.label
-            if not label:
-                continue
-            top = tr.positions_at(tr.current)
-            anchor = top[np.argmax(top[:, 1])] + np.array([0.0, 0.08 * _body_size(tr), 0.0])
-            px = cam.project(anchor[None], vw, vh)[0]
-            tw = draw.textlength(label, font=font)
-            draw.text((x + px[0] - tw / 2, y + px[1] - font_size * 1.2), label, fill=(240, 240, 245), font=font)
+        labelled = [tr for tr in view.tracks if tr.layer.label]
+        places = label_places(view, labelled, [draw.textlength(tr.layer.label, font=font) for tr in labelled],
+                              font_size * 1.2)
+        for tr, (lx, ly) in zip(labelled, places):
+            draw.text((x + lx, y + ly), tr.layer.label, fill=(240, 240, 245), font=font)
     return np.asarray(pil)
+
+
+def label_places(view: View, tracks: list, widths: list, line_height: float) -> list[tuple[float, float]]:
+    """Top-left corners (viewport pixels) of labels centred above each track's highest point.
+
+    A label that would overlap one placed before it moves up a line, so
+    characters standing close together keep readable names.
+    """
+    cam = view.camera_now or view.camera
+    _, _, vw, vh = view.viewport
+    placed: list[tuple[float, float, float, float]] = []
+    for tr, width in zip(tracks, widths):
+        top = tr.positions_at(tr.current)
+        anchor = top[np.argmax(top[:, 1])] + np.array([0.0, 0.08 * _body_size(tr), 0.0])
+        px, py = cam.project(anchor[None], vw, vh)[0]
+        left, top_y = px - width / 2, py - line_height
+        while any(left < r and left + width > l and top_y < b and top_y + line_height > t for l, t, r, b in placed):
+            top_y -= line_height
+        placed.append((left, top_y, left + width, top_y + line_height))
+    return [(left, top_y) for left, top_y, _, _ in placed]
