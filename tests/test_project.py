@@ -65,3 +65,25 @@ def test_malformed_project(tmp_path):
     path.write_text('{"schema": "other"}')
     with pytest.raises(ProjectError, match="not an rtedit project"):
         load_project(path)
+
+
+def test_the_editor_session_opens_a_project_file_as_a_project(tmp_path, monkeypatch):
+    from rtedit.app.session import Session
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
+    paths = []
+    for style in ("walk", "sneak"):
+        write_bvh(generate(style), tmp_path / f"{style}.bvh")
+        paths.append(str(tmp_path / f"{style}.bvh"))
+    first = Session(autosave=False)
+    assert first.open(paths)
+    first.wait()
+    first.set_weight(2, 0.25)
+    first.save_project(str(tmp_path / "p.json"))
+    first.close()
+    second = Session(autosave=False)
+    assert second.open([str(tmp_path / "p.json")])
+    second.wait()
+    assert second.paths == [str(tmp_path / "walk.bvh"), str(tmp_path / "sneak.bvh")]
+    assert second.state.weights[2] == 0.25 and second.names == ["walk", "sneak"]
+    assert not second.open([str(tmp_path / "missing.json")]) and second.state.weights[2] == 0.25
+    second.close()

@@ -85,12 +85,6 @@ class EditorApp:
             self.dialog.kill()
         self.session.close()
 
-    def open_paths(self, paths: list[str]) -> None:
-        """One project (``.json``) loads as a project; motion files open (and join) as motions."""
-        if len(paths) == 1 and paths[0].lower().endswith(".json"):
-            self.session.load_project(paths[0])
-        else:
-            self.session.open_files(paths)
 
     def _target(self, attr: str, size):
         from rtedit.render.compose import FrameRenderer
@@ -108,7 +102,7 @@ class EditorApp:
         s = self.session
         if self.dropped:
             paths, self.dropped = self.dropped, []
-            self.open_paths(paths)
+            self.session.open(paths)
         self._poll_dialog()
         s.poll()
         from imgui_bundle import imgui
@@ -618,7 +612,7 @@ class EditorApp:
         imgui.same_line()
         if imgui.button("Open files"):
             paths = [p for p in self.open_path.replace(";", ",").split(",") if p.strip()]
-            self.open_paths([p.strip() for p in paths])
+            self.session.open([p.strip() for p in paths])
         if self.dialog is None:
             if imgui.button("Browse..."):
                 self._dialog_open()
@@ -741,7 +735,7 @@ class EditorApp:
         if self.dialog is not None and self.dialog.ready(0):
             paths, self.dialog = list(self.dialog.result()), None
             if paths:  # empty when cancelled
-                self.open_paths(paths)
+                self.session.open(paths)
 
     def errors_panel(self) -> None:
         from imgui_bundle import imgui

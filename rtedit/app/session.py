@@ -139,6 +139,12 @@ class Session:
         self.decompose()
         return True
 
+    def open(self, paths: list[str]) -> bool:
+        """What the editor opens from a path list: one ``.json`` is a project, anything else motion files."""
+        if len(paths) == 1 and paths[0].lower().endswith(".json"):
+            return self.load_project(paths[0])
+        return self.open_files(paths)
+
     def open_motions(self, motions: list, names: list[str]) -> None:
         """Open in-memory motions (the built-in demo); they have no files until saved."""
         self.paths = []

@@ -87,7 +87,8 @@ def render_demo_video(session, path: str, *, force: bool = False) -> None:
 
 
 def add_view(sub) -> None:
-    p = sub.add_parser("view", help="open the editor on motion files (two files: A, the base, and B, the style)")
+    p = sub.add_parser("view", help="open the editor on motion files (two files: A, the base, and B, the style) "
+                                    "or on a project (.json)")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.set_defaults(run=run_view)
 
@@ -98,7 +99,7 @@ def run_view(args) -> int:
     from rtedit.app.editor import run
     from rtedit.app.session import Session
     session = Session()
-    if not session.open_files(args.files):
+    if not session.open(args.files):
         raise RteditError(session.errors[-1])
     run(session)
     return 0
