@@ -34,11 +34,12 @@ class Camera:
     def view(self) -> np.ndarray:
         """Row-vector look-at matrix (pyrr's convention), computed directly: it runs every frame."""
         eye = self.position
-        forward = np.asarray(self.target, dtype=np.float64) - eye
-        forward /= np.linalg.norm(forward)
-        side = np.cross(forward, [0.0, 1.0, 0.0])
-        side /= max(np.linalg.norm(side), 1e-12)
-        up = np.cross(side, forward)
+        fx, fy, fz = forward = (np.asarray(self.target, dtype=np.float64) - eye) / self.distance
+        sx, sz = -fz, fx  # forward x world up (0, 1, 0)
+        n = max(float(np.hypot(sx, sz)), 1e-12)
+        sx, sz = sx / n, sz / n
+        side = np.array([sx, 0.0, sz])
+        up = np.array([-sz * fy, sz * fx - sx * fz, sx * fy])  # side x forward
         m = np.eye(4)
         m[:3, 0], m[:3, 1], m[:3, 2] = side, up, -forward
         m[3, :3] = -eye @ m[:3, :3]

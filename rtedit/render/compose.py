@@ -140,9 +140,13 @@ class FrameRenderer:
             scenes.append((view, scene, viewport))
             view.camera_now = cam
         self.target.msaa.use()
-        self.ctx.clear(0.07, 0.075, 0.085, 1.0)
+        # One whole-target clear when the views share a background: on a software rasteriser
+        # a clear limited to a viewport costs about a millisecond, the whole-target one nothing.
+        backgrounds = {scene.background for _, scene, _ in scenes}
+        shared = backgrounds.pop() if len(backgrounds) == 1 else None
+        self.ctx.clear(*(shared or (0.07, 0.075, 0.085)), 1.0, depth=1.0)
         for view, scene, viewport in scenes:
-            self.renderer.render(scene, self.target.msaa, viewport, prepared=True)
+            self.renderer.render(scene, self.target.msaa, viewport, clear=shared is None, prepared=True)
 
     def image(self, views: list[View], time_s: float, labels: bool = True) -> np.ndarray:
         """RGB image (height, width, 3) of the views at ``time_s``."""

@@ -63,7 +63,7 @@ class Reconstruction:
         self.basis = ctx.buffer(basis.tobytes())
         self.per_frame = per_frame
         self.frame = ctx.buffer(reserve=max(16, 16 * self.n_points)) if per_frame else ctx.buffer(reserve=16)
-        self.coeffs = np.zeros(max(self.k, 1), dtype="f4")
+        self.coeffs = np.zeros(MAX_COEFFS, dtype="f4")  # the uniform array as uploaded; the first k used
         self.root = np.zeros(3, dtype="f4")
         self.world = np.eye(4, dtype="f4")
         self._frame_buf = np.zeros((self.n_points, 4), dtype="f4")
@@ -86,14 +86,15 @@ class Reconstruction:
     def bind(self, program) -> None:
         self.basis.bind_to_storage_buffer(0)
         self.frame.bind_to_storage_buffer(1)
-        _set(program, "n_points", self.n_points)
-        _set(program, "n_coeffs", self.k)
-        if "coeffs" in program and self.k:  # (a compute shader has the same members)
-            program["coeffs"].write(np.pad(self.coeffs[: self.k], (0, MAX_COEFFS - self.k)).astype("f4").tobytes())
-        _set(program, "use_frame_data", self.per_frame)
-        _set(program, "root_offset", tuple(float(v) for v in self.root))
-        if "world" in program:
-            program["world"].write(self.world.tobytes())
+        names = _uniform_names(program)
+        _set(program, names, "n_points", self.n_points)
+        _set(program, names, "n_coeffs", self.k)
+        if "coeffs" in names and self.k:  # (a compute shader has the same members)
+            program["coeffs"].write(self.coeffs)
+        _set(program, names, "use_frame_data", self.per_frame)
+        _set(program, names, "root_offset", tuple(float(v) for v in self.root))
+        if "world" in names:
+            program["world"].write(self.world)
 
     def cpu_positions(self, coeffs: np.ndarray | None = None, root=None, frame=None) -> np.ndarray:
         """The same reconstruction in numpy (for checks and camera fitting), shape (n_points, 3)."""
@@ -111,8 +112,15 @@ class Reconstruction:
         self.frame.release()
 
 
-def _set(program, name, value) -> None:
-    if name in program:
+def _uniform_names(program) -> frozenset:
+    """The program's member names, kept on the program (``name in program`` walks them all)."""
+    if not isinstance(program.extra, frozenset):
+        program.extra = frozenset(program)
+    return program.extra
+
+
+def _set(program, names: frozenset, name: str, value) -> None:
+    if name in names:
         program[name].value = value
 
 
