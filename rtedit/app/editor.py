@@ -252,7 +252,7 @@ class EditorApp:
         if imgui.is_item_hovered():
             mouse = imgui.get_io().mouse_pos
             x, y = mouse.x - origin.x, mouse.y - origin.y
-            groups = [[i for i, _ in g] for g in self.scenes.groups.members]
+            groups = self.scenes.groups.components
             for cell, v in enumerate(self.scenes.grid):
                 vx, vy, vw, vh = v.viewport
                 if vx <= x < vx + vw and vy <= y < vy + vh:
@@ -306,11 +306,9 @@ class EditorApp:
 
     def _selected_members(self) -> list[int]:
         """Model components of the selected grid cell (several after a merge)."""
-        groups = self.scenes.groups if self.scenes else None
+        groups = self.scenes.groups.components if self.scenes and self.scenes.groups else []
         sel = self.session.selected
-        if sel is None or groups is None or sel >= len(groups.members):
-            return []
-        return [i for i, _ in groups.members[sel]]
+        return groups[sel] if sel is not None and sel < len(groups) else []
 
     def _slider_edit(self, changed: bool, **values) -> None:
         from imgui_bundle import imgui
@@ -574,11 +572,11 @@ class EditorApp:
         """Tick shown components, optionally give their weights, merge them into one (5.1.2)."""
         from imgui_bundle import imgui
         s = self.session
-        groups = self.scenes.groups.members if self.scenes and self.scenes.groups else ()
+        groups = self.scenes.groups.components if self.scenes and self.scenes.groups else []
         imgui.text("merge")
-        for shown, g in enumerate(groups):
+        for shown, members in enumerate(groups):
             imgui.same_line()
-            ticked, on = imgui.checkbox(f"{group_name([i for i, _ in g])}##merge{shown}", shown in self.merge_ticked)
+            ticked, on = imgui.checkbox(f"{group_name(members)}##merge{shown}", shown in self.merge_ticked)
             if ticked:
                 self.merge_ticked = (self.merge_ticked | {shown}) if on else (self.merge_ticked - {shown})
         imgui.same_line()

@@ -32,9 +32,8 @@ class EditorScenes:
         self.processed: MotionTrack | None = None
         self.processed_motion = None
         self.grid: list[View] = []
-        self.groups = None  # Groups the grid shows (components after merges)
-        self.grid_records = None
-        self.grid_size = None
+        self.groups = None  # the shown components (after merges) of the grid and the Edits panel
+        self.grid_key = None  # what the grid was built for: results, size, records
         self.main_camera = None
         self._main_key = None
         self._main_view = None
@@ -44,7 +43,6 @@ class EditorScenes:
         s = self.session
         if s.version != self.version:
             self._rebuild_inputs()
-            self.grid = []
             self.version = s.version
         key = (s.state.records, s.state.transfer, s.state.amount, id(s.results.model))
         if key != self.preview_key and s.results.model is not None:
@@ -52,8 +50,9 @@ class EditorScenes:
             self.preview_key = key
         if s.results.processed is not self.processed_motion:
             self._rebuild_processed()
-        if s.results.model is not None and (not self.grid or grid_size != self.grid_size
-                                            or s.state.records != self.grid_records):
+        grid_key = (s.version, tuple(grid_size), s.state.records)
+        if s.results.model is not None and grid_key != self.grid_key:
+            self.grid_key = grid_key
             self._rebuild_grid(grid_size)
         self._live_weights()
         if self.main_camera is None and self.inputs:
@@ -120,12 +119,10 @@ class EditorScenes:
         for v in self.grid:
             self._release(v.tracks)
         self.grid = []
-        self.grid_size = size
-        self.grid_records = s.state.records
-        if model.data_.representation not in ("points", "markers"):
-            return
         edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
         self.groups = edited.groups
+        if model.data_.representation not in ("points", "markers"):
+            return
         self.grid = component_grid(self.ctx, model, size, sources=edited.sources, groups=edited.groups)
 
     def _live_weights(self) -> None:

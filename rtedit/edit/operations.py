@@ -65,6 +65,11 @@ class Groups:
     def identity(cls, k: int) -> "Groups":
         return cls(tuple(((i, 1.0),) for i in range(k)))
 
+    @property
+    def components(self) -> list[list[int]]:
+        """The model components of each shown component."""
+        return [[i for i, _ in g] for g in self.members]
+
     def of(self, shown: int) -> tuple:
         if not 0 <= shown < len(self.members):
             raise EditError(f"component {shown + 1} does not exist (there are {len(self.members)})")

@@ -37,8 +37,7 @@ def component_grid(ctx, model, size: tuple[int, int], *, camera: dict | None = N
     merged components as one cell, the motion of their sum (Eq. 8). All cells
     share one camera framing, so the components compare at a glance.
     """
-    members = [[i for i, _ in g] for g in groups.members] if groups is not None else \
-        [[i] for i in range(model.n_components_)]
+    members = groups.components if groups is not None else [[i] for i in range(model.n_components_)]
     cells = grid_viewports(len(members) + 1, size)
     tracks = [ModelTrack(ctx, model, components=m, up=up, sources=sources, weights=weights, offsets=offsets)
               for m in members]
