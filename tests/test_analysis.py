@@ -9,7 +9,7 @@ import numpy as np
 from conftest import clip_path
 from rtedit.analysis.metrics import (component_table, d_emotion, d_region, region_influence, regions_of,
                                      representation_table, subset_reconstruction)
-from rtedit.analysis.scores import auto_components, style_scores
+from rtedit.decompose.style_scores import auto_components, style_scores
 from rtedit.decompose import MotionICA, join
 from rtedit.io.bvh_reader import read_bvh
 from rtedit.synth import generate

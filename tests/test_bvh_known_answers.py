@@ -80,7 +80,7 @@ def test_every_rotation_order_matches_independent_fk(order):
     text = _chain_text(orders, channels, values, offsets)
     m = parse_bvh(text).channel_values
     np.testing.assert_allclose(m, values)
-    from rtedit.io.bvh_reader import motion_from_channels
+    from rtedit.motion.channels import motion_from_channels
     bvh = parse_bvh(text)
     motion = motion_from_channels(bvh.skeleton, bvh.channel_values, 30.0)
     assert [motion.skeleton.rotation_order(j) for j in range(4)] == orders
@@ -97,7 +97,7 @@ def test_inner_joints_with_zero_and_six_channels():
     bvh = parse_bvh(text)
     assert bvh.skeleton.channels[1] == ()
     assert bvh.skeleton.position_axes(2) == "XYZ"
-    from rtedit.io.bvh_reader import motion_from_channels
+    from rtedit.motion.channels import motion_from_channels
     motion = motion_from_channels(bvh.skeleton, bvh.channel_values, 30.0)
     np.testing.assert_allclose(positions(motion), _independent_fk(orders, channels, values, offsets), atol=1e-9)
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtedit.io.bvh_reader import parse_bvh, read_bvh, motion_from_channels
+from rtedit.io.bvh_reader import parse_bvh, read_bvh
+from rtedit.motion.channels import motion_from_channels
 from rtedit.io.bvh_writer import format_bvh, write_bvh
 from rtedit.motion import quaternion as quat
 from rtedit.motion.motion import Motion

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.analysis.scores import auto_components, spread_ratios, style_scores
+from rtedit.decompose.style_scores import auto_components, spread_ratios, style_scores
 
 SKELETON_REGIONS = {
     "legs": ("HipJoint", "UpLeg", "Leg", "Foot", "ToeBase"),

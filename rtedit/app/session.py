@@ -235,7 +235,7 @@ class Session:
             return
 
         def work():
-            from rtedit.analysis.scores import style_scores
+            from rtedit.decompose.style_scores import style_scores
             from rtedit.decompose import MotionICA
             from rtedit.decompose.features import features
             from rtedit.decompose.prepare import join
@@ -323,7 +323,7 @@ class Session:
         self.apply(replace(self.state, transfer=spec))
 
     def suggested_components(self) -> tuple:
-        from rtedit.analysis.scores import auto_components
+        from rtedit.decompose.style_scores import auto_components
         if self.results.scores is None:
             return ()
         return auto_components(self.results.scores)

@@ -94,7 +94,7 @@ def _fit(args, paths, ranges=None):
 
 
 def _model_summary(model) -> dict:
-    from rtedit.analysis.scores import auto_components, style_scores
+    from rtedit.decompose.style_scores import auto_components, style_scores
     fd = model.data_
     out = {"n_components": model.n_components_, "explained_variance": [float(v) for v in model.explained_variance_],
            "explained_variance_total": float(model.explained_variance_.sum()), "n_iter": model.n_iter_,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.errors import MotionError
+from rtedit.motion.channels import channel_values
 from rtedit.motion.motion import Motion
 
 DEFAULT_DOF = "LeftUpLeg:Xrotation"
@@ -23,7 +24,6 @@ def dof_signal(motion: Motion, dof: str) -> np.ndarray:
     dof : str
         ``JOINT:CHANNEL``, e.g. ``LeftUpLeg:Xrotation`` or ``Hips:Yposition``.
     """
-    from rtedit.io.bvh_writer import channel_values
     joint, _, channel = dof.partition(":")
     sk = motion.skeleton
     j = sk.index(joint)

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from rtedit.analysis.scores import auto_components, style_scores
+from rtedit.decompose.style_scores import auto_components, style_scores
 from rtedit.decompose.ica import MotionICA
 from rtedit.decompose.prepare import join
 from rtedit.edit.align import DEFAULT_DOF, dof_signal, sample_rows, warp

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtedit.errors import BVHParseError
-from rtedit.motion import quaternion as quat
+from rtedit.motion.channels import motion_from_channels
 from rtedit.motion.motion import Motion
 from rtedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skeleton
 
@@ -289,39 +289,6 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
         if values is None or (n_channels == 0 and any(b.strip() for b in body)):
             _motion_error(lines, first, n_frames, n_channels, path)
     return BVHFile(skeleton, values, frame_time, ft_tok[0])
-
-
-def motion_from_channels(skeleton: Skeleton, values: np.ndarray, fps: float) -> Motion:
-    """Sample channel values into local rotations and translations.
-
-    Parameters
-    ----------
-    values : ndarray of shape (n_frames, n_channels)
-    """
-    n = values.shape[0]
-    rotations = np.empty((n, skeleton.n_joints, 4))
-    translations = np.broadcast_to(skeleton.offsets, (n, skeleton.n_joints, 3)).copy()
-    by_order: dict[str, list[tuple[int, list[int]]]] = {}
-    col = 0
-    for j, chans in enumerate(skeleton.channels):
-        rot_cols = []
-        if skeleton.position_axes(j):
-            translations[:, j] = 0.0
-        for c in chans:
-            if c.endswith("position"):
-                translations[:, j, "XYZ".index(c[0])] = values[:, col]
-            else:
-                rot_cols.append(col)
-            col += 1
-        by_order.setdefault(skeleton.rotation_order(j), []).append((j, rot_cols))
-    for order, group in by_order.items():
-        joints = [j for j, _ in group]
-        if not order:
-            rotations[:, joints] = quat.identity()
-            continue
-        cols = np.array([c for _, c in group])  # (joints, len(order))
-        rotations[:, joints] = quat.from_euler(values[:, cols], order)
-    return Motion(skeleton, rotations, translations, fps)
 
 
 def _fps_from_frame_time(frame_time: float) -> float:

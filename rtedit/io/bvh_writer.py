@@ -7,49 +7,9 @@ import os
 
 import numpy as np
 
-from rtedit.motion import quaternion as quat
+from rtedit.motion.channels import channel_values
 from rtedit.motion.motion import Motion
 from rtedit.io.safe_write import write_text
-
-
-def channel_values(motion: Motion) -> np.ndarray:
-    """The motion as BVH channel values, Euler angles continuous in time.
-
-    Returns
-    -------
-    ndarray of shape (n_frames, n_channels)
-        Degrees for rotation channels, file units for position channels, in
-        the order of the skeleton's channels.
-    """
-    sk = motion.skeleton
-    out = np.empty((motion.n_frames, sk.n_channels))
-    col = 0
-    by_order: dict[str, list[int]] = {}
-    for j in range(sk.n_joints):
-        order = sk.rotation_order(j)
-        if len(order) == 3:
-            by_order.setdefault(order, []).append(j)
-    euler = {}
-    for order, joints in by_order.items():
-        angles = quat.to_euler_continuous(motion.rotations[:, joints], order)
-        for k, j in enumerate(joints):
-            euler[j] = angles[:, k]
-    for j, chans in enumerate(sk.channels):
-        order = sk.rotation_order(j)
-        if 0 < len(order) < 3:
-            # Fewer than three rotation channels: the joint turns about those axes only.
-            full = quat.to_euler_continuous(motion.rotations[:, [j]], order + "".join(
-                a for a in "XYZ" if a not in order)[: 3 - len(order)])[:, 0]
-            euler[j] = full
-        r = 0
-        for c in chans:
-            if c.endswith("position"):
-                out[:, col] = motion.translations[:, j, "XYZ".index(c[0])]
-            else:
-                out[:, col] = euler[j][:, r]
-                r += 1
-            col += 1
-    return out
 
 
 def format_bvh(motion: Motion, frame_time: str | float | None = None) -> str:

@@ -21,6 +21,7 @@ import numpy as np
 
 from rtedit.errors import MotionError
 from rtedit.motion import quaternion as quat
+from rtedit.motion.channels import channel_values, motion_from_channels
 from rtedit.motion.kinematics import forward_kinematics, positions
 from rtedit.motion.motion import Motion
 from rtedit.motion.points_inverse import rotations_from_positions
@@ -116,14 +117,11 @@ class Euler(Representation):
     name = "euler"
 
     def encode(self, motion: Motion) -> np.ndarray:
-        from rtedit.io.bvh_writer import channel_values
         sk = motion.skeleton
         values = channel_values(motion)
         return values[:, self._rotation_columns(sk)]
 
     def decode(self, x: np.ndarray, reference: Motion) -> Motion:
-        from rtedit.io.bvh_reader import motion_from_channels
-        from rtedit.io.bvh_writer import channel_values
         sk = reference.skeleton
         cols = self._rotation_columns(sk)
         x = self._check(x, reference, len(cols))
