@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -71,7 +72,7 @@ def _independent_fk(orders, channels, values, offsets):
 
 @pytest.mark.parametrize("order", ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"])
 def test_every_rotation_order_matches_independent_fk(order):
-    rng = np.random.default_rng(abs(hash(order)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(order.encode()))  # the same data in every process
     orders = [order, order[::-1], order, order[1:] + order[0]]
     channels = [6, 3, 3, 3]
     offsets = np.round(rng.normal(size=(4, 3)), 6)
