@@ -121,9 +121,11 @@ def scenario_save(ctx, app, out):
     s = app.session
     settle(ctx, app)
     style = s.suggested_components()[0]
+    out["style"] = style
     show(ctx, "Weights")
     ctx.item_input_value(f"**/scale {style + 1}", 0.4)
     wait_processed(ctx, app)
+    out["weights"] = list(s.state.weights)
     project = str(WORKDIR / "saved.json")
     show(ctx, "File")
     ctx.item_input_value("**/##project", project)

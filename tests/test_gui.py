@@ -82,9 +82,13 @@ def test_broken_file_shows_its_error_and_keeps_the_project(display, workdir, tmp
 
 def test_save_quit_reopen_gives_the_identical_motion(display, workdir, tmp_path):
     from rtedit.io.bvh_reader import read_bvh
-    assert scenario("save", display, workdir, tmp_path)["saved"]
+    saved = scenario("save", display, workdir, tmp_path)
+    assert saved["saved"]
+    # The slider set the style component's weight to 0.4 and left the others at 1.
+    expected = [0.4 if i == saved["style"] else 1.0 for i in range(len(saved["weights"]))]
+    assert saved["weights"] == pytest.approx(expected, abs=1e-6)
     reopened = scenario("reopen", display, workdir, tmp_path)
-    assert abs(reopened["weights"][1] - 0.4) < 1e-6 or 0.4 in [round(w, 6) for w in reopened["weights"]]
+    assert reopened["weights"] == saved["weights"]
     first, second = (workdir / "first.bvh").read_text(), (workdir / "second.bvh").read_text()
     assert first == second
     assert not np.allclose(read_bvh(workdir / "first.bvh").rotations, read_bvh(workdir / "walk.bvh").rotations)
