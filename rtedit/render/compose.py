@@ -9,7 +9,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rtedit.render.camera import PRESETS, Camera, fit
-from rtedit.render.renderer import Renderer, Scene, Target
+from rtedit.render.renderer import Renderer, Scene
+from rtedit.render.target import Target
 
 
 @dataclass
@@ -106,13 +107,26 @@ def ground_height(tracks) -> float:
 
 
 class FrameRenderer:
-    """Renders views into one image per time step, headless or into a window's framebuffer."""
+    """Renders views into one image per time step, headless or into a window's framebuffer.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    size : (width, height)
+        In pixels.
+    renderer : Renderer, optional
+        Shared with other frame renderers (the editor's views); without one
+        it makes its own, released with it.
+    antialias : {"auto", "msaa", "fxaa", "none"}
+        See :class:`~rtedit.render.target.Target`.
+    """
 
     def __init__(self, ctx, size: tuple[int, int], renderer: Renderer | None = None, antialias: str = "auto"):
         self.ctx = ctx
         self.size = size
         self.renderer = renderer or Renderer(ctx)
-        self.target = Target(ctx, size, antialias, self.renderer.shaders)
+        self._own_renderer = renderer is None
+        self.target = Target(ctx, size, self.renderer.shaders, antialias)
 
     def draw(self, views: list[View], time_s: float) -> None:
         """Draw every view at ``time_s`` seconds into the target."""
@@ -157,8 +171,11 @@ class FrameRenderer:
         return img
 
     def release(self) -> None:
+        """Release the target, and the renderer with everything it made when it is this one's own."""
         self.renderer.idle()
         self.target.release()
+        if self._own_renderer:
+            self.renderer.release()
 
 
 def _nice_step(x: float) -> float:

@@ -82,3 +82,9 @@ class ShaderLibrary:
             except Exception as e:
                 raise ShaderError(name, str(e)) from None
         return self._cache[key]
+
+    def release(self) -> None:
+        """Release every program compiled so far."""
+        for program in self._cache.values():
+            program.release()
+        self._cache.clear()
