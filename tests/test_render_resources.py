@@ -114,3 +114,54 @@ def test_a_frame_renderer_releases_everything_its_own_renderer_made(gl):
         fr.release()
     alive = Counter(type(o).__name__ for o in made.values() if not released(o))
     assert dict(alive) == {}
+
+
+def test_frame_count_ends_on_or_before_the_last_moment():
+    from rtedit.render.encode import frame_count
+    assert frame_count(0.0, 25) == 1 and frame_count(1.0, 30) == 31
+    assert frame_count(0.29, 100) == 30 and frame_count(0.1 * 3, 10) == 4  # 28.999999999999996, 3.0000000000000004
+    for duration, fps in [(1.02, 30.0), (59 / 120, 25.0), (2.5, 24.0), (10.0, 29.97)]:
+        n = frame_count(duration, fps)
+        assert (n - 1) / fps <= duration + 1e-9 < n / fps, (duration, fps, n)
+
+
+def _others(folder, name):
+    return sorted(p.name for p in folder.iterdir() if p.name != name)
+
+
+def test_the_editor_export_writes_the_cli_video_and_cleans_up(gl, tmp_path):
+    import os
+
+    import imageio.v3 as iio
+
+    from rtedit.app.video_export import VideoExport
+    from rtedit.render.encode import frame_count
+    from rtedit.render.renderer import Renderer
+    walk = generate("walk", cycles=1)
+    out = tmp_path / "walk.mp4"
+    renderer = Renderer(gl)
+    export = VideoExport(gl, renderer, [walk], ["walk"], str(out))
+    while not export.done:
+        export.step()
+    renderer.release()
+    assert export.error is None
+    meta, frames = iio.immeta(out), iio.imread(out)
+    assert meta["codec"] == "h264" and "yuv420p" in meta["pix_fmt"] and meta["fps"] == 30
+    assert frames.shape == (frame_count(walk.duration, 30), 720, 1280, 3)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert os.stat(out).st_mode & 0o777 == 0o666 & ~umask and _others(tmp_path, out.name) == []
+
+
+def test_a_cancelled_export_leaves_the_old_output_and_no_temporary_file(gl, tmp_path):
+    from rtedit.app.video_export import VideoExport
+    from rtedit.render.renderer import Renderer
+    out = tmp_path / "walk.gif"
+    out.write_bytes(b"the old video")
+    renderer = Renderer(gl)
+    export = VideoExport(gl, renderer, [generate("walk", cycles=1)], ["walk"], str(out), force=True)
+    export.step()
+    export.cancel()
+    renderer.release()
+    assert export.done and 0 < export.progress < 1
+    assert out.read_bytes() == b"the old video" and _others(tmp_path, out.name) == []

@@ -28,24 +28,58 @@ def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple 
     return out
 
 
+class PendingFile:
+    """A temporary file in an output's folder, renamed onto the output once complete.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output, checked by :func:`check_output` first.
+    force : bool
+        Allow replacing an existing file.
+    inputs : tuple of paths
+        Files the output must not replace.
+    suffix : str
+        The temporary file's ending (default the output's), for writers that go by it.
+
+    Attributes
+    ----------
+    path : Path
+        The output, resolved.
+    tmp : str
+        The temporary file, private until :meth:`commit`.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, force: bool = False, inputs: tuple = (), suffix: str = ""):
+        self.path = check_output(path, force=force, inputs=inputs)
+        fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=suffix or self.path.suffix,
+                                        dir=self.path.parent)
+        os.close(fd)
+
+    def commit(self) -> Path:
+        """Give the file the usual permissions of new files and rename it onto the output."""
+        umask = os.umask(0)  # mkstemp makes the file private
+        os.umask(umask)
+        os.chmod(self.tmp, 0o666 & ~umask)
+        os.replace(self.tmp, self.path)
+        return self.path
+
+    def discard(self) -> None:
+        """Remove the temporary file; an existing output stays as it was."""
+        if os.path.exists(self.tmp):
+            os.unlink(self.tmp)
+
+
 def write_atomic(path: str | os.PathLike, write: Callable[[str], None], *,
                  force: bool = False, inputs: tuple = (), suffix: str = "") -> Path:
-    """Call ``write(tmp_path)``, then rename the temporary file onto ``path``."""
-    out = check_output(path, force=force, inputs=inputs)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=suffix or out.suffix, dir=out.parent)
-    os.close(fd)
+    """Call ``write(tmp_path)``, then rename the temporary file onto ``path`` (see :class:`PendingFile`)."""
+    pending = PendingFile(path, force=force, inputs=inputs, suffix=suffix)
     try:
-        write(tmp)
-        # mkstemp makes the file private; outputs get the usual permissions of new files.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, out)
+        write(pending.tmp)
+        return pending.commit()
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        pending.discard()
         raise
-    return out
 
 
 def write_text(path: str | os.PathLike, text: str, *, force: bool = False, inputs: tuple = ()) -> Path:

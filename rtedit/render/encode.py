@@ -50,19 +50,31 @@ class Progress:
             sys.stderr.write("\n")
 
 
+def frame_count(duration: float, fps: float) -> int:
+    """Frames of a video of ``duration`` seconds at ``fps``: one at 0 s, the last at or before the end.
+
+    The 1e-9 of slack keeps a last frame that falls on the end despite
+    rounding (``0.29 * 100`` is ``28.999999999999996``: 30 frames, not 29).
+    """
+    return int(np.floor(duration * fps + 1e-9)) + 1
+
+
+def video_writer(path: str, kind: str, fps: float):
+    """An imageio writer of RGB frames (height, width, 3): ``kind`` ``"mp4"`` (H.264, yuv420p) or ``"gif"``."""
+    import imageio.v2 as imageio
+    if kind == "mp4":
+        return imageio.get_writer(path, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
+                                  macro_block_size=1, quality=8, ffmpeg_log_level="error")
+    return imageio.get_writer(path, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+
+
 def write_video(frames, n_frames: int, path, fps: float, *, force: bool = False, inputs: tuple = ()) -> None:
     """Encode an iterable of RGB images (height, width, 3) as MP4 or GIF."""
-    import imageio.v2 as imageio
     kind = output_format(path)
     progress = Progress(n_frames, f"encoding {Path(path).name}")
 
     def write(tmp: str):
-        if kind == "mp4":
-            writer = imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                                        pixelformat="yuv420p", macro_block_size=1, quality=8,
-                                        ffmpeg_log_level="error")
-        else:
-            writer = imageio.get_writer(tmp, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+        writer = video_writer(tmp, kind, fps)
         try:
             for i, img in enumerate(frames):
                 writer.append_data(img)
