@@ -312,5 +312,4 @@ def read_bvh_file(path: str | os.PathLike) -> BVHFile:
 def read_bvh(path: str | os.PathLike) -> Motion:
     """Read a BVH file into a :class:`Motion`."""
     bvh = read_bvh_file(path)
-    return motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time),
-                                bvh.frame_time_text)
+    return motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time))
