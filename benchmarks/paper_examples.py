@@ -41,7 +41,7 @@ def main() -> None:
     warnings.simplefilter("ignore")
     walk, run, sneak = (load(clip(n)) for n in ("cmu/35_01.bvh", "cmu/35_17.bvh", "cmu/139_33_first600.bvh"))
     run9 = load(clip("cmu/09_01.bvh"))
-    ik = TransferSpec(post=PostOptions(foot_ik=True))
+    ik = PostOptions(foot_ik=True)
     print(f"{'example (k=5, seed 0, foot IK)':34} {'comps':>7} {'lean: base style result moved':>30} | "
           f"{'knee: base style result moved':>30} | slide cm/s before after | time")
     row("sneaky walk (35_01 + 139_33)", walk, sneak, style_frames=(120, 330), spec=ik)

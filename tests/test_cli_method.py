@@ -77,8 +77,18 @@ def test_edit_with_a_model_projects_the_motion(gaits, tmp_path):
     write_bvh(generate("walk", seed=5), other)
     out = tmp_path / "p.npz"
     assert main(["edit", str(other), "--model", str(model), "--zero", "1", "-o", str(out)]) == 0
+    from rtedit import pipeline
+    from rtedit.decompose.model_file import load_model
+    from rtedit.decompose.project_into import project_into
+    from rtedit.edit import Scale
+    from rtedit.edit.settings import Settings
+    from rtedit.io import load
     with np.load(out, allow_pickle=False) as z:
-        assert str(z["format"]) == "rtedit-model/1" and np.allclose(z["edited_sources"][:, 0], 0)
+        assert str(z["format"]) == "rtedit-motion/1"
+    projected = project_into(load_model(model), load(other))
+    expected = pipeline.produce(projected, [Scale(0, 0.0)], Settings()).result
+    np.testing.assert_array_equal(load(out).rotations, expected.rotations)
+    assert not np.allclose(expected.rotations, load(other).rotations, atol=1e-3)
 
 
 @pytest.mark.parametrize("args,message", [

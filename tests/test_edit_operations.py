@@ -96,14 +96,3 @@ def test_records_round_trip_through_json(model):
         from_dict({"op": "twirl"})
     with pytest.raises(EditError, match="does not exist"):
         EditStack([Scale(9, 1.0)]).replay(model)
-
-
-def test_undo_redo(model):
-    stack = EditStack()
-    stack.push(Scale(0, 2.0))
-    first = stack.replay(model).x
-    stack.push(Scale(1, 0.0))
-    stack.undo()
-    np.testing.assert_array_equal(stack.replay(model).x, first)
-    stack.redo()
-    assert len(stack.records) == 2

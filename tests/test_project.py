@@ -1,4 +1,4 @@
-"""Project files save and restore the exact same result."""
+"""Project files save and restore the exact same result, and that result is the edit's."""
 
 from __future__ import annotations
 
@@ -7,10 +7,18 @@ import json
 import numpy as np
 import pytest
 
+from rtedit import pipeline
+from rtedit.decompose import MotionICA
+from rtedit.decompose.prepare import join
 from rtedit.edit import EditStack, Scale, Translate
-from rtedit.edit.project import Project, ProjectError, build, load_project, save_project
+from rtedit.edit.postprocess import PostOptions
+from rtedit.edit.project import Project, ProjectError, load_project, save_project
+from rtedit.edit.settings import Decomposition, Preparation, Settings
 from rtedit.edit.transfer import TransferSpec
+from rtedit.io import load
 from rtedit.io.bvh_writer import write_bvh
+from rtedit.motion import representations
+from rtedit.motion.kinematics import positions
 from rtedit.synth import generate
 
 
@@ -25,27 +33,56 @@ def inputs(tmp_path):
     return paths
 
 
-def test_replay_gives_the_identical_motion(inputs, tmp_path):
-    project = Project(inputs, decomposition={"n_components": 4, "representation": "points", "seed": 1},
-                      edits=EditStack([Scale(1, 2.0, (10, 80)), Translate(0, 0.5)]))
+def test_replay_gives_the_edited_motion_computed_by_hand(inputs, tmp_path):
+    settings = Settings(prepare=Preparation(facing="none"), decomposition=Decomposition(4, seed=1),
+                        post=PostOptions(filter=False, bone_lengths=False))
+    records = [Scale(1, 3.0, (10, 80), fade=0.0), Translate(0, 1.5)]
     path = tmp_path / "proj" / "p.json"
     path.parent.mkdir()
-    save_project(project, path)
+    save_project(Project(inputs, settings, EditStack(records)), path)
     saved = json.loads(path.read_text())
-    assert saved["schema"] == "rtedit-project/1" and saved["inputs"][0]["path"].startswith("../in/")
-    first = build(project)[2]
-    again = build(load_project(path))[2]
-    np.testing.assert_array_equal(first.rotations, again.rotations)
-    np.testing.assert_array_equal(first.translations, again.translations)
+    assert saved["schema"] == "rtedit-project/2" and saved["inputs"][0]["path"].startswith("../in/")
+    outcome = pipeline.run_project(load_project(path))
+
+    # The same edit by hand: u'[10:80, 1] = 3 u, u'[:, 0] += 1.5 (unit-variance sources), x' = x + (u' - u) A^T.
+    data = [load(p) for p in inputs]
+    model = MotionICA(4, random_state=1).fit(join(data, facing="none"))
+    u = model.sources_.copy()
+    u[10:80, 1] *= 3.0
+    u[:, 0] += 1.5
+    x = model.data_.x + (u - model.sources_) @ model.mixing_.T
+    np.testing.assert_allclose(outcome.edited.x, x, atol=1e-9)
+    a0, a1 = model.data_.frame_ranges[0]
+    expected = representations.Points().global_positions(x[a0:a1], model.data_.clips[0].motion)
+    got = positions(outcome.result)
+    unedited = positions(data[0])
+    # Fitting rotations cannot follow edited bone lengths exactly; the edit itself is many times larger.
+    assert np.abs(got - expected).mean() < 0.35 * np.abs(unedited - expected).mean()
 
 
-def test_transfer_project(inputs, tmp_path):
-    project = Project(inputs, decomposition={"n_components": 5, "representation": "points", "seed": 0},
-                      transfer=TransferSpec())
+def test_transfer_project_replays_identically(inputs, tmp_path):
+    settings = Settings(transfer=TransferSpec(amount=0.6), post=PostOptions(cutoff=4.0))
     path = tmp_path / "t.json"
-    save_project(project, path)
-    a, b = build(project)[2], build(load_project(path))[2]
+    save_project(Project(inputs, settings), path)
+    assert load_project(path).settings == settings
+    a = pipeline.run(inputs, settings).result
+    b = pipeline.run_project(load_project(path)).result
     np.testing.assert_array_equal(a.rotations, b.rotations)
+    lam1 = pipeline.run(inputs, Settings(transfer=TransferSpec())).result
+    assert not np.allclose(a.rotations, lam1.rotations)
+
+
+def test_a_first_schema_project_still_opens(inputs, tmp_path):
+    from rtedit.edit.project import sha256
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps({
+        "schema": "rtedit-project/1",
+        "inputs": [{"path": p, "sha256": sha256(p), "frames": None} for p in inputs],
+        "decomposition": {"n_components": 4, "representation": "points", "seed": 2, "facing": "clip"},
+        "edits": [], "transfer": {"amount": 0.5, "post": {"foot_ik": True}, "pure": True}, "pure": False}))
+    s = load_project(path).settings
+    assert (s.decomposition.n_components, s.decomposition.seed, s.prepare.facing) == (4, 2, "clip")
+    assert s.transfer.amount == 0.5 and s.post.foot_ik and s.pure
 
 
 def test_changed_input_is_reported(inputs, tmp_path):
@@ -57,13 +94,23 @@ def test_changed_input_is_reported(inputs, tmp_path):
         load_project(path)
 
 
-def test_malformed_project(tmp_path):
+def test_malformed_project(tmp_path, inputs):
     path = tmp_path / "bad.json"
-    path.write_text('{"schema": "rtedit-project/1", "inputs": [')
+    path.write_text('{"schema": "rtedit-project/2", "inputs": [')
     with pytest.raises(ProjectError, match=r"bad.json:1:\d+: not valid JSON"):
         load_project(path)
     path.write_text('{"schema": "other"}')
     with pytest.raises(ProjectError, match="not an rtedit project"):
+        load_project(path)
+    save_project(Project(inputs), path, force=True)
+    d = json.loads(path.read_text())
+    d["settings"]["decomposition"]["n_components"] = "five"
+    path.write_text(json.dumps(d))
+    with pytest.raises(ProjectError, match=r"decomposition.n_components must be int, not 'five'"):
+        load_project(path)
+    d["settings"]["decomposition"] = {"n_components": 5, "speed": 2}
+    path.write_text(json.dumps(d))
+    with pytest.raises(ProjectError, match=r"decomposition: unknown setting 'speed'"):
         load_project(path)
 
 

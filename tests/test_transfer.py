@@ -89,9 +89,9 @@ def test_style_timing_and_range(tmp_path):
     walk, sneak = generate("walk"), generate("sneak")
     r = transfer(walk, sneak, k=5, spec=TransferSpec(timing="style"))
     assert r.motion.n_frames == sneak.n_frames
-    ranged = transfer(walk, sneak, k=5, spec=TransferSpec(frames=(100, 250), fade=0.1,
-                                                         post=PostOptions(filter=False)))
-    full = transfer(walk, sneak, k=5, spec=TransferSpec(post=PostOptions(filter=False)))
+    ranged = transfer(walk, sneak, k=5, spec=TransferSpec(frames=(100, 250), fade=0.1),
+                       post=PostOptions(filter=False))
+    full = transfer(walk, sneak, k=5, post=PostOptions(filter=False))
     p, base, f = positions(ranged.motion), positions(walk), positions(full.motion)
     np.testing.assert_allclose(p[:100], base[:100], atol=1e-6 * height(walk.skeleton))
     np.testing.assert_allclose(p[250:], base[250:], atol=1e-6 * height(walk.skeleton))
@@ -118,6 +118,6 @@ def test_interpolation_ends_are_exact():
 
 def test_foot_ik_reduces_slide():
     walk, sneak = generate("walk"), generate("sneak")
-    r = transfer(walk, sneak, k=5, spec=TransferSpec(post=PostOptions(foot_ik=True)))
+    r = transfer(walk, sneak, k=5, post=PostOptions(foot_ik=True))
     rep = r.finished.report
     assert rep["foot_slide_after"]["cm_per_s"] < 0.5 * rep["foot_slide_before"]["cm_per_s"]

@@ -52,6 +52,7 @@ class EditorApp:
         self.copy_gain = 1.0
         self.merge_ticked: set[int] = set()  # shown components ticked for a merge
         self.merge_weights = ""
+        self.pending_decomposition = None  # Decomposition settings edited before Re-decompose
         self.camera_delta = [0.0, 0.0, 1.0]   # yaw, pitch, zoom of the main view
         self.probe: dict = {}      # filled on the GL thread each frame, read by GUI tests
         self.recovery_offered = recovery_path().exists()
@@ -111,17 +112,26 @@ class EditorApp:
         pb = s.playback
         duration = self.duration()
         if pb.playing and duration > 0:
-            pb.time += dt * pb.speed
-            if pb.time > duration:
-                pb.time = pb.time % duration if pb.loop else duration
+            pb.time += dt * s.settings.playback.speed
+            start, end = self.loop_span()
+            if pb.time > end:
+                pb.time = start + (pb.time - start) % max(end - start, 1e-6) if pb.loop else end
                 pb.playing = pb.playing and pb.loop
             if pb.animate_amount and s.state.transfer is not None:
                 lam = 0.5 - 0.5 * np.cos(2 * np.pi * pb.time / max(duration, 1e-6))
-                s.state = replace(s.state, amount=float(lam))
+                s.state = s.state.with_amount(lam)
         self.frames += 1
         self.fps_times.append(time.perf_counter())
         self.fps_times = self.fps_times[-60:]
         self.render_views()
+
+    def loop_span(self) -> tuple[float, float]:
+        """Seconds the playhead loops over: the settings' loop range, or the whole result."""
+        loop, duration = self.session.settings.playback.loop, self.duration()
+        if loop is None or self.session.results.model is None:
+            return 0.0, duration
+        fps = self.session.results.model.data_.fps
+        return min(loop[0] / fps, duration), min((loop[1] - 1) / fps, duration)
 
     def duration(self) -> float:
         s = self.session
@@ -343,7 +353,10 @@ class EditorApp:
         _, pb.loop = imgui.checkbox("loop", pb.loop)
         imgui.same_line()
         imgui.set_next_item_width(120)
-        _, pb.speed = imgui.slider_float("speed", pb.speed, 0.1, 2.0)
+        changed, speed = imgui.slider_float("speed", s.settings.playback.speed, 0.1, 2.0)
+        if changed:
+            s.set_settings(replace(s.settings, playback=replace(s.settings.playback, speed=float(speed))),
+                           record_undo=False)
         imgui.same_line()
         imgui.text(f"frame {int(round(pb.time * fps))} / {max(n - 1, 0)}   {pb.time:6.2f} s")
         imgui.set_next_item_width(-1)
@@ -453,7 +466,7 @@ class EditorApp:
         imgui.same_line()
         if imgui.radio_button("style timing", spec.timing == "style"):
             spec = replace(spec, timing="style")
-        post = spec.post
+        post = s.settings.post
         ch1, f = imgui.checkbox("low-pass filter", post.filter)
         imgui.same_line()
         imgui.set_next_item_width(100)
@@ -462,8 +475,10 @@ class EditorApp:
         imgui.same_line()
         ch4, ik = imgui.checkbox("foot clean-up (IK)", post.foot_ik)
         frames = s.range if s.range is not None else None
-        candidate = replace(spec, components=tuple(new) if new else "auto", frames=frames,
-                            post=PostOptions(f, cutoff, bl, ik))
+        candidate = replace(spec, components=tuple(new) if new else "auto", frames=frames)
+        new_post = PostOptions(f, cutoff, bl, ik)
+        if new_post != post:
+            s.set_settings(replace(s.settings, post=new_post))
         if s.state.transfer is None:
             if imgui.button("Transfer style B -> A"):
                 s.set_transfer(candidate)
@@ -478,7 +493,7 @@ class EditorApp:
         if imgui.is_item_activated():
             self.slider_before = s.state
         if changed:
-            s.state = replace(s.state, amount=float(lam))
+            s.state = s.state.with_amount(lam)
         if imgui.is_item_deactivated_after_edit() and self.slider_before is not None:
             s.commit(self.slider_before)
             self.slider_before = None
@@ -546,15 +561,16 @@ class EditorApp:
             self._copy_add()
         imgui.text_disabled("copy and add: another model (.npz), its component number")
         imgui.separator()
-        k = s.settings["n_components"]
+        pending = self.pending_decomposition or s.settings.decomposition
+        k = pending.n_components or (s.results.model.n_components_ if s.results.model is not None else 5)
         imgui.set_next_item_width(120)
         _, k = imgui.slider_int("components", k, 1, 12)
         imgui.same_line()
         imgui.set_next_item_width(100)
-        _, seed = imgui.input_int("seed", s.settings["seed"])
+        _, seed = imgui.input_int("seed", pending.seed)
         imgui.same_line()
         imgui.set_next_item_width(120)
-        representation = s.settings["representation"]
+        representation = pending.representation
         if imgui.begin_combo("representation", representation):
             for name in REPRESENTATIONS:
                 if imgui.selectable(name, name == representation)[0]:
@@ -563,11 +579,11 @@ class EditorApp:
         if imgui.is_item_hovered():
             imgui.set_tooltip("points: live GPU preview and component grid; rotation representations show the "
                               "processed result only")
-        if (k, seed, representation) != (s.settings["n_components"], s.settings["seed"], s.settings["representation"]):
-            s.settings.update(n_components=k, seed=seed, representation=representation)
+        self.pending_decomposition = replace(pending, n_components=k, seed=seed, representation=representation)
         imgui.same_line()
         if imgui.button("Re-decompose"):
-            s.decompose()
+            s.redecompose(self.pending_decomposition)
+            self.pending_decomposition = None
 
     def _merge_controls(self) -> None:
         """Tick shown components, optionally give their weights, merge them into one (5.1.2)."""

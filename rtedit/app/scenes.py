@@ -44,7 +44,7 @@ class EditorScenes:
         if s.version != self.version:
             self._rebuild_inputs()
             self.version = s.version
-        key = (s.state.records, s.state.transfer, s.state.amount, id(s.results.model))
+        key = (s.state.records, s.state.transfer, s.state.settings.pure, id(s.results.model))
         if key != self.preview_key and s.results.model is not None:
             self._rebuild_preview()
             self.preview_key = key
@@ -73,10 +73,8 @@ class EditorScenes:
         (a0, a1) = model.data_.frame_ranges[0]
         edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
         if s.state.transfer is not None and len(model.data_.clips) >= 2 and s.state.transfer.timing == "base":
-            from dataclasses import replace
-
             from rtedit.edit.transfer import transferred
-            return transferred(model, replace(s.state.transfer, amount=s.state.amount), edited).sources
+            return transferred(model, s.state.transfer, edited, pure=s.state.settings.pure).sources
         return edited.sources[a0:a1]
 
     def _rebuild_preview(self) -> None:

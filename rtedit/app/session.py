@@ -1,29 +1,34 @@
 """The editor's state and commands, without any GUI (testable on its own).
 
-One :class:`Session` holds the open motions, the decomposition, the edit
-state (live component weights and offsets, edit records, transfer settings,
-lambda) with undo and redo, and the results. Slow work (decomposing,
-transferring, post-processing) runs on a worker thread; the old result stays
-usable until the new one is ready. Every load or computation error is kept
-in :attr:`errors` and never closes or changes the open project.
+One :class:`Session` holds a history of :class:`EditState` values (the open
+inputs, every setting, live component weights and offsets, edit records):
+undo and redo move through it, so opening a file, re-decomposing and
+swapping A and B are undone like any edit. Results come from
+:mod:`rtedit.pipeline` on a worker thread; the old result stays usable until
+the new one is ready, and models already fitted for a state are kept, so
+undoing a re-decomposition is instant. Every load or computation error is
+kept in :attr:`errors` and never closes or changes the open project.
 """
 
 from __future__ import annotations
 
 import os
-import threading
 import time
 import traceback
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from rtedit import pipeline
 from rtedit.edit.operations import Edit, Scale, Translate
+from rtedit.edit.settings import Decomposition, Settings
 from rtedit.edit.stack import EditStack
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
+
+MODELS_KEPT = 8  # fitted models kept for undo and redo
 
 
 def state_folder() -> Path:
@@ -34,27 +39,73 @@ def state_folder() -> Path:
     return folder
 
 
+@dataclass(frozen=True, eq=False)
+class Input:
+    """One open motion (compared by identity).
+
+    Attributes
+    ----------
+    path : str or None
+        Its file (``None`` for the built-in motions).
+    name : str
+    data : Motion or PointMotion
+    """
+
+    path: str | None
+    name: str
+    data: object
+
+
 @dataclass(frozen=True)
 class EditState:
     """Everything undo restores.
 
     Attributes
     ----------
+    inputs : tuple of Input
+        The open motions, base (A) first.
+    settings : Settings
+        Every setting (preparation, decomposition, transfer with lambda,
+        post-processing, playback, component names).
     weights, offsets : tuple of float
-        Live scale and translation of each component (``c = w u + o``).
+        Live scale and translation of each component (``c = w u + o``);
+        empty until a model gives the count.
     records : tuple of Edit
         Further operations (replace, merge, ranged edits, copy-and-add).
-    transfer : TransferSpec or None
-        Style transfer from the second clip onto the first.
-    amount : float
-        Lambda of the interpolation continuum (0 base, 1 stylised).
+    model : MotionICA or None
+        A model given instead of fitted (a motion projected into another
+        model, 5.1.5).
     """
 
+    inputs: tuple = ()
+    settings: Settings = Settings()
     weights: tuple = ()
     offsets: tuple = ()
     records: tuple = ()
-    transfer: TransferSpec | None = None
-    amount: float = 1.0
+    model: object = None
+
+    @property
+    def transfer(self) -> TransferSpec | None:
+        return self.settings.transfer
+
+    @property
+    def amount(self) -> float:
+        """Lambda of the interpolation continuum (1 without a transfer)."""
+        return 1.0 if self.settings.transfer is None else self.settings.transfer.amount
+
+    def with_amount(self, amount: float) -> "EditState":
+        if self.settings.transfer is None:
+            return self
+        return replace(self, settings=replace(self.settings, transfer=replace(self.settings.transfer,
+                                                                              amount=float(amount))))
+
+    def with_settings(self, **changes) -> "EditState":
+        return replace(self, settings=replace(self.settings, **changes))
+
+    def decomposition_key(self) -> tuple:
+        """What decides the model: the inputs, their preparation and the decomposition."""
+        return (tuple(id(i) for i in self.inputs), self.settings.prepare, self.settings.decomposition,
+                id(self.model))
 
     def edit_records(self) -> list[Edit]:
         """The weights and offsets as records, then the other records (what a project saves)."""
@@ -67,15 +118,22 @@ class EditState:
                 out.append(Translate(i, float(c)))
         return out + list(self.records)
 
+    def sized(self, k: int) -> "EditState":
+        """Weights and offsets for ``k`` components (new ones neutral)."""
+        if len(self.weights) == k and len(self.offsets) == k:
+            return self
+        w = (tuple(self.weights) + (1.0,) * k)[:k]
+        o = (tuple(self.offsets) + (0.0,) * k)[:k]
+        return replace(self, weights=w, offsets=o)
+
 
 @dataclass
 class Playback:
-    """Timeline state: seconds, playing, loop, speed."""
+    """Timeline state the interface keeps: seconds, playing, loop; speed and loop range are settings."""
 
     time: float = 0.0
     playing: bool = True
     loop: bool = True
-    speed: float = 1.0
     animate_amount: bool = False
 
 
@@ -88,16 +146,13 @@ class Results:
     processed: object = None       # Motion: exactly what Export writes
     processed_for: EditState | None = None
     scores: np.ndarray | None = None
+    key: tuple | None = None       # the decomposition key the model belongs to
 
 
 class Session:
     """The open project of the editor."""
 
     def __init__(self, *, autosave: bool = True):
-        self.paths: list[str] = []
-        self.motions: list = []
-        self.names: list[str] = []
-        self.settings = {"n_components": 5, "representation": "points", "seed": 0}
         self.state = EditState()
         self.undo_stack: list[EditState] = []
         self.redo_stack: list[EditState] = []
@@ -110,33 +165,47 @@ class Session:
         self.autosave = autosave
         self.version = 0            # bumps when results change: views rebuild
         self.busy = ""              # what the worker is doing, for a progress indicator
+        self._models: dict = {}     # decomposition key -> (model, scores)
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rtedit-worker")
-        self._jobs: list[Future] = []
-        self._lock = threading.Lock()
+        self._jobs: list = []
+
+    # ----- what is open ----------------------------------------------------------------------
+    @property
+    def paths(self) -> list[str]:
+        """Files of the open motions (empty when any of them has none)."""
+        paths = [i.path for i in self.state.inputs]
+        return paths if all(paths) else []
+
+    @property
+    def motions(self) -> list:
+        return [i.data for i in self.state.inputs]
+
+    @property
+    def names(self) -> list[str]:
+        return [i.name for i in self.state.inputs]
+
+    @property
+    def settings(self) -> Settings:
+        return self.state.settings
 
     # ----- loading -------------------------------------------------------------------------
-    def open_files(self, paths: list[str], settings: dict | None = None) -> bool:
-        """Load files through the one loader and decompose them with ``settings``.
+    def open_files(self, paths: list[str], settings: Settings | None = None) -> bool:
+        """Load files through the one loader and decompose them (an undoable step).
 
-        On any error the open project and its settings stay as they were.
+        On any error the open project stays as it was.
         """
-        from rtedit.io import load
         loaded = []
         for p in paths:
             try:
-                loaded.append(load(p))
+                loaded.append(pipeline.load_inputs([p])[0])
             except RteditError as e:
                 self.report(str(e))
                 return False
             except Exception as e:  # a reader bug must not close the editor
                 self.report(f"{p}: could not be read ({type(e).__name__}: {e})")
                 return False
-        self.paths = [str(Path(p).resolve()) for p in paths]
-        self.settings.update(settings or {})
-        self.motions = loaded
-        self.names = [Path(p).stem for p in paths]
-        self._reset_edits()
-        self.decompose()
+        inputs = tuple(Input(str(Path(p).resolve()), Path(p).stem, m) for p, m in zip(paths, loaded))
+        self._open(inputs, settings)
         return True
 
     def open(self, paths: list[str]) -> bool:
@@ -145,40 +214,33 @@ class Session:
             return self.load_project(paths[0])
         return self.open_files(paths)
 
-    def open_motions(self, motions: list, names: list[str]) -> None:
+    def open_motions(self, motions: list, names: list[str], settings: Settings | None = None) -> None:
         """Open in-memory motions (the built-in demo); they have no files until saved."""
-        self.paths = []
-        self.motions = list(motions)
-        self.names = list(names)
-        self._reset_edits()
-        self.decompose()
+        self._open(tuple(Input(None, n, m) for m, n in zip(motions, names)), settings)
+
+    def _open(self, inputs: tuple, settings: Settings | None) -> None:
+        if settings is None:  # a new clip keeps the decomposition settings, not the old clip's edits
+            settings = Settings(decomposition=self.settings.decomposition, post=self.settings.post)
+        self.selected, self.range = None, None
+        self.apply(EditState(inputs=inputs, settings=settings))
 
     def swap_inputs(self) -> None:
-        """Turn the transfer's direction: B becomes the base and A the style.
+        """Turn the transfer's direction: B becomes the base and A the style (undoable).
 
         The clips are prepared relative to the base, so they are joined and
         decomposed again (in the background); a transfer is kept with its
         settings, its components re-picked automatically (the new
         decomposition numbers them anew) and its frame range dropped (it
-        counted frames of the old base). Undo history starts afresh.
+        counted frames of the old base).
         """
-        if len(self.motions) != 2:
+        st = self.state
+        if len(st.inputs) != 2:
             raise RteditError("swapping A and B needs two open motions")
-        transfer = self.state.transfer
-        self.paths, self.motions, self.names = self.paths[::-1], self.motions[::-1], self.names[::-1]
-        self._reset_edits()
-        if transfer is not None:
-            self.state = EditState(transfer=replace(transfer, components="auto", frames=None))
-        self.decompose()
-
-    def _reset_edits(self) -> None:
-        self.state = EditState()
-        self.undo_stack.clear()
-        self.redo_stack.clear()
-        self.results = Results()
-        self.selected = None
-        self.range = None
-        self.version += 1
+        transfer = st.transfer and replace(st.transfer, components="auto", frames=None)
+        prep = replace(st.settings.prepare, frames=tuple(reversed(st.settings.prepare.frames_for(2))))
+        self.selected, self.range = None, None
+        self.apply(EditState(inputs=st.inputs[::-1], settings=replace(st.settings, transfer=transfer, prepare=prep,
+                                                                      component_names=())))
 
     def report(self, message: str) -> None:
         self.errors.append(message)
@@ -210,8 +272,7 @@ class Session:
                 else:
                     done(result)
                     changed = True
-        if not self._jobs:
-            self.busy = ""
+        self.busy = self._jobs[0][2] if self._jobs else ""
         return changed
 
     def wait(self, timeout: float = 30.0) -> None:
@@ -227,58 +288,66 @@ class Session:
         return bool(self._jobs)
 
     # ----- decomposition -------------------------------------------------------------------
-    def decompose(self, **settings) -> None:
-        """(Re-)decompose the open motions in the background; the old model stays until then."""
-        self.settings.update(settings)
-        motions, names, s = list(self.motions), tuple(self.names), dict(self.settings)
-        if not motions:
+    def redecompose(self, decomposition: Decomposition) -> None:
+        """Decompose again with other settings (an undoable step; edits start afresh)."""
+        st = self.state
+        transfer = st.transfer and replace(st.transfer, components="auto")
+        self.apply(replace(st, settings=replace(st.settings, decomposition=decomposition, transfer=transfer,
+                                                component_names=()),
+                           weights=(), offsets=(), records=()))
+
+    def _sync(self) -> None:
+        """Bring the results to the current state: a model for its key, then the processed result."""
+        key = self.state.decomposition_key()
+        if self.results.key == key:
+            self.state = self.state.sized(self.results.model.n_components_)
+            self.refresh()
             return
+        if self.state.model is not None:
+            self._use_model(key, self.state.model, None)
+            return
+        if key in self._models:
+            self._use_model(key, *self._models[key])
+            return
+        if not self.state.inputs:
+            return
+        data, names, settings = self.motions, tuple(self.names), self.settings
 
         def work():
             from rtedit.decompose.style_scores import style_scores
-            from rtedit.decompose import MotionICA
-            from rtedit.decompose.features import features
-            from rtedit.decompose.prepare import join
-            from rtedit.motion.motion import Motion
-            if all(isinstance(m, Motion) for m in motions):
-                fd = join(motions, representation=s["representation"], names=names)
-            elif len(motions) == 1:
-                fd = features(motions[0])
-            else:
-                raise RteditError("only skeletal motions can be joined")
-            import warnings
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                model = MotionICA(s["n_components"], representation=s["representation"],
-                                  random_state=s["seed"]).fit(fd)
-            scores = style_scores(model.sources_, fd.frame_ranges) if len(fd.frame_ranges) > 1 else None
-            return model, scores
+            fitted = pipeline.decompose(data, settings, names)
+            fd = fitted.model.data_
+            scores = style_scores(fitted.model.sources_, fd.frame_ranges) if len(fd.frame_ranges) > 1 else None
+            return fitted, scores
 
         def done(result):
-            model, scores = result
-            k = model.n_components_
-            self.results = Results(model=model, scores=scores)
-            self.state = EditState(weights=(1.0,) * k, offsets=(0.0,) * k, transfer=self.state.transfer,
-                                   amount=self.state.amount)
-            self.undo_stack.clear()
-            self.redo_stack.clear()
-            self.version += 1
-            if not model.converged_:
-                self.messages.append("FastICA did not converge; try another seed")
-            self.refresh()
+            fitted, scores = result
+            for w in fitted.warnings:
+                self.messages.append(f"warning: {w}")
+            self._models[key] = (fitted.model, scores)
+            while len(self._models) > MODELS_KEPT:
+                self._models.pop(next(iter(self._models)))
+            if self.state.decomposition_key() == key:
+                self._use_model(key, fitted.model, scores)
 
         self._submit("decomposing", work, done)
 
+    def _use_model(self, key, model, scores) -> None:
+        self.results = Results(model=model, scores=scores, key=key)
+        self.state = self.state.sized(model.n_components_)
+        self.version += 1
+        self.refresh()
+
     # ----- edits with undo -----------------------------------------------------------------
     def apply(self, new_state: EditState, *, record_undo: bool = True) -> None:
-        """Make ``new_state`` current; the processed result is recomputed in the background."""
+        """Make ``new_state`` current; results follow in the background."""
         if new_state == self.state:
             return
         if record_undo:
             self.undo_stack.append(self.state)
             self.redo_stack.clear()
         self.state = new_state
-        self.refresh()
+        self._sync()
         self._autosave()
 
     def set_live(self, weights=None, offsets=None) -> None:
@@ -300,7 +369,7 @@ class Session:
             return False
         self.redo_stack.append(self.state)
         self.state = self.undo_stack.pop()
-        self.refresh()
+        self._sync()
         return True
 
     def redo(self) -> bool:
@@ -308,7 +377,7 @@ class Session:
             return False
         self.undo_stack.append(self.state)
         self.state = self.redo_stack.pop()
-        self.refresh()
+        self._sync()
         return True
 
     def set_weight(self, i: int, value: float) -> None:
@@ -320,7 +389,11 @@ class Session:
         self.apply(replace(self.state, records=self.state.records + (record,)))
 
     def set_transfer(self, spec: TransferSpec | None) -> None:
-        self.apply(replace(self.state, transfer=spec))
+        self.apply(self.state.with_settings(transfer=spec))
+
+    def set_settings(self, settings: Settings, *, record_undo: bool = True) -> None:
+        """Change settings that keep the model (post-processing, playback, names)."""
+        self.apply(replace(self.state, settings=settings), record_undo=record_undo)
 
     def suggested_components(self) -> tuple:
         from rtedit.decompose.style_scores import auto_components
@@ -333,7 +406,8 @@ class Session:
         """The EditResult of a state (cheap: sources only, done on the calling thread)."""
         from rtedit.decompose.model_file import load_model
         state = state or self.state
-        return EditStack(state.edit_records()).replay(self.results.model, load_model=load_model)
+        return EditStack(state.edit_records()).replay(self.results.model, pure=state.settings.pure,
+                                                      load_model=load_model)
 
     def refresh(self) -> None:
         """Recompute the post-processed result (export-equal) for the current state, in the background."""
@@ -341,24 +415,20 @@ class Session:
         if model is None:
             return
         state = self.state
-        motions = list(self.motions)
+        settings = state.settings
+        if settings.transfer is not None and len(model.data_.clips) < 2:
+            settings = replace(settings, transfer=None)
 
         def work():
             from rtedit.decompose.model_file import load_model
-            from rtedit.edit.result import clip_result
-            from rtedit.edit.transfer import stylise
-            edited = EditStack(state.edit_records()).replay(model, load_model=load_model)
-            if state.transfer is not None and len(model.data_.clips) >= 2:
-                tr = stylise(model, replace(state.transfer, amount=state.amount), edited)
-                return state, tr, tr.motion
-            if not state.edit_records() and hasattr(motions[0], "skeleton"):
-                return state, None, motions[0]
-            return state, None, clip_result(model, edited.x, 0)
+            return state, pipeline.produce(model, state.edit_records(), settings, [i.data for i in state.inputs],
+                                           load_model=load_model)
 
         def done(result):
-            st, tr, motion = result
+            st, outcome = result
             if st == self.state:
-                self.results = replace(self.results, transfer=tr, processed=motion, processed_for=st)
+                self.results = replace(self.results, transfer=outcome.transfer, processed=outcome.result,
+                                       processed_for=st)
                 self.version += 1
 
         self._submit("post-processing", work, done)
@@ -370,29 +440,22 @@ class Session:
     def project_file(self, path: str) -> bool:
         """Project a motion that was not in the training set into the current model (5.1.5).
 
-        The projected motion becomes the edited motion; an error keeps the project.
+        The projected motion becomes the edited motion (undoable); an error keeps the project.
         """
         from rtedit.decompose.project_into import project_into
-        from rtedit.io import load
         if self.results.model is None:
             self.report("decompose a motion first: projection needs a model")
             return False
         try:
-            motion = load(path)
+            motion = pipeline.load_inputs([path])[0]
             model = project_into(self.results.model, motion)
         except RteditError as e:
             self.report(str(e))
             return False
-        k = model.n_components_
-        self.motions, self.names = [motion], [Path(path).stem]
-        self.paths = []  # a projection is exported, not saved as a project of its inputs
-        self.results = Results(model=model)
-        self.state = EditState(weights=(1.0,) * k, offsets=(0.0,) * k)
-        self.undo_stack.clear()
-        self.redo_stack.clear()
-        self.version += 1
+        # No file of its own: a projection is exported, not saved as a project of its inputs.
+        self.apply(EditState(inputs=(Input(None, Path(path).stem, motion),),
+                             settings=replace(self.settings, transfer=None, component_names=()), model=model))
         self.messages.append(f"{path} projected into the model; export the result to keep it")
-        self.refresh()
         return True
 
     # ----- projects --------------------------------------------------------------------------
@@ -401,9 +464,7 @@ class Session:
         if not self.paths:
             raise RteditError("the built-in demo motions have no files: export them as BVH first "
                               "(File > Export), then open those files to save a project")
-        dec = {"n_components": self.settings["n_components"], "representation": self.settings["representation"],
-               "seed": self.settings["seed"]}
-        return Project(list(self.paths), None, dec, EditStack(self.state.edit_records()), self.state.transfer)
+        return Project(list(self.paths), self.settings, EditStack(self.state.edit_records()))
 
     def save_project(self, path: str, *, force: bool = True) -> None:
         from rtedit.edit.project import save_project
@@ -411,22 +472,26 @@ class Session:
         self.messages.append(f"project saved to {path}")
 
     def load_project(self, path: str) -> bool:
-        """Open a project: its inputs, settings and edits (an error keeps the current project)."""
+        """Open a project: its inputs, settings and edits (an undoable step; an error keeps the current project)."""
         from rtedit.edit.project import load_project
         try:
             project = load_project(path)
         except RteditError as e:
             self.report(str(e))
             return False
-        settings = {k: v for k, v in project.decomposition.items() if k in ("n_components", "representation", "seed")}
-        if not self.open_files(project.inputs, settings):
+        if not self.open_files(project.inputs, project.settings):
             return False
         self.wait()
-        self._restore_records(list(project.edits.records), project.transfer)
+        if self.results.model is None:
+            return False
+        self.state = self._restore_records(self.state, list(project.edits.records))
+        self.refresh()
+        self._autosave()
         return True
 
-    def _restore_records(self, records, transfer) -> None:
-        k = self.results.model.n_components_ if self.results.model is not None else 0
+    def _restore_records(self, state: EditState, records) -> EditState:
+        """Whole-clip scales and translations before any other record become the live weights and offsets."""
+        k = self.results.model.n_components_
         weights, offsets, rest = [1.0] * k, [0.0] * k, []
         for r in records:
             if isinstance(r, Scale) and r.frames is None and r.component < k and weights[r.component] == 1.0 \
@@ -436,19 +501,14 @@ class Session:
                 offsets[r.component] = r.amount
             else:
                 rest.append(r)
-        self.state = EditState(tuple(weights), tuple(offsets), tuple(rest), transfer, 1.0)
-        self.undo_stack.clear()
-        self.redo_stack.clear()
-        self.refresh()
+        return replace(state, weights=tuple(weights), offsets=tuple(offsets), records=tuple(rest))
 
     def _autosave(self) -> None:
         if not self.autosave or not self.paths:
             return
+        from rtedit.io.safe_write import write_text
         try:
-            text = self.project().to_json(recovery_path())
-            tmp = recovery_path().with_suffix(".tmp")
-            tmp.write_text(text, encoding="utf-8")
-            os.replace(tmp, recovery_path())
+            write_text(recovery_path(), self.project().to_json(recovery_path()), force=True)
         except (OSError, RteditError) as e:
             self.messages.append(f"autosave failed: {e}")
 
@@ -462,23 +522,15 @@ class Session:
 
     # ----- export ----------------------------------------------------------------------------
     def export(self, path: str, *, force: bool = False) -> None:
-        """Write the processed result (BVH, NPZ points) — never over an input file."""
+        """Write the processed result (BVH or NPZ, its frame time kept) — never over an input file."""
+        from rtedit.io import save
         self.wait()
         motion = self.results.processed
         if motion is None:
             raise RteditError("nothing to export yet")
-        ext = Path(path).suffix.lower()
-        inputs = tuple(self.paths)
-        if ext == ".bvh":
-            from rtedit.io.bvh_writer import write_bvh
-            write_bvh(motion, path, force=force, inputs=inputs)
-        elif ext == ".npz":
-            from rtedit.decompose.model_file import save_model
-            from rtedit.motion.kinematics import positions
-            save_model(self.results.model, path, force=force, inputs=inputs,
-                       extra={"result_positions": positions(motion), "result_fps": np.array(motion.fps)})
-        else:
-            raise RteditError(f"{path}: export writes .bvh or .npz here (images and video: the render buttons)")
+        if Path(path).suffix.lower() not in (".bvh", ".npz", ".trc"):
+            raise RteditError(f"{path}: export writes .bvh, .npz or .trc here (images and video: the render buttons)")
+        save(motion, path, force=force, inputs=tuple(self.paths))
         self.messages.append(f"exported to {path}")
 
 

@@ -36,8 +36,7 @@ def demo_session(seed: int = 0, cycles: int = 3):
     session.wait()
     suggested = session.suggested_components()
     session.selected = suggested[0] if suggested else None
-    session.apply(session.state.__class__(**{**session.state.__dict__, "transfer": TransferSpec()}),
-                  record_undo=False)
+    session.apply(session.state.with_settings(transfer=TransferSpec()), record_undo=False)
     session.wait()
     session.playback.playing = True
     return session

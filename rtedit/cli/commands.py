@@ -3,13 +3,7 @@ heavy modules are imported inside ``run`` so start-up stays light."""
 
 from __future__ import annotations
 
-import json
-import sys
-
-
-def _print_json(obj) -> None:
-    json.dump(obj, sys.stdout, indent=2, default=float)
-    sys.stdout.write("\n")
+from rtedit.cli.output import print_json
 
 
 def add_info(sub) -> None:
@@ -24,7 +18,7 @@ def run_info(args) -> int:
     from rtedit.io.describe import describe, format_description
     infos = [describe(path, load(path)) for path in args.files]
     if args.json:
-        _print_json(infos if len(infos) > 1 else infos[0])
+        print_json(infos if len(infos) > 1 else infos[0])
     else:
         print("\n".join(format_description(i) for i in infos))
     return 0
@@ -49,7 +43,7 @@ def run_demo_files(args) -> int:
         write_bvh(motion, path, force=args.force)
         rows.append({"style": style, "path": str(path), **gait_figures(motion)})
     if args.json:
-        _print_json(rows)
+        print_json(rows)
         return 0
     print(f"{'style':6} {'frames':>6} {'fps':>4} {'speed m/s':>9} {'cadence':>7} "
           f"{'lean deg':>8} {'knee deg':>8} {'flight %':>8}  file")

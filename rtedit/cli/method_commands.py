@@ -6,18 +6,11 @@ Components are numbered from 1 here and in JSON; the Python API counts from 0.
 from __future__ import annotations
 
 import argparse
-import json
-import sys
-import warnings
 from pathlib import Path
 
+from rtedit.cli.output import print_json, print_warnings
 from rtedit.errors import RteditError
 from rtedit.motion.representations import REPRESENTATIONS
-
-
-def _print_json(obj) -> None:
-    json.dump(obj, sys.stdout, indent=2, default=float)
-    sys.stdout.write("\n")
 
 
 def _frame_range(text: str) -> tuple[int, int]:
@@ -57,40 +50,35 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
     p.add_argument("--no-retarget", action="store_true", help="do not put other clips on the base skeleton")
 
 
-def _load_motions(paths):
-    from rtedit.io import load
-    return [load(p) for p in paths]
+def _post_options(p) -> None:
+    p.add_argument("--no-filter", action="store_true", help="no low-pass filter")
+    p.add_argument("--cutoff", type=float, default=6.0, metavar="HZ", help="low-pass cutoff (default 6 Hz)")
+    p.add_argument("--foot-ik", action="store_true", help="pin the feet during the base's contacts")
+    p.add_argument("--pure", action="store_true", help="the paper's pure reconstruction (drop the PCA residual)")
 
 
-def _fit(args, paths, ranges=None):
-    """Join and decompose; return the fitted model."""
-    from rtedit.decompose import MotionICA
-    from rtedit.decompose.features import features
-    from rtedit.decompose.prepare import join
-    from rtedit.motion.motion import Motion
-    data = _load_motions(paths)
-    if all(isinstance(d, Motion) for d in data):
-        fd = join(data, representation=args.representation, names=tuple(Path(p).name for p in paths),
-                  ranges=ranges, drop_rest_pose=not args.keep_rest_pose, retarget_to_base=not args.no_retarget,
-                  facing=args.facing)
-    elif len(data) == 1:
-        fd = features(data[0])
-    else:
-        kinds = {getattr(d, "kind", "skeleton") for d in data}
-        if "particles" in kinds:
-            raise RteditError("particle motions cannot be joined: particles of two simulations do not correspond "
-                              "(decompose one at a time)")
-        raise RteditError("joining marker files is done after retargeting markers to one layout; "
-                          "decompose one marker file at a time")
-    k = args.k if args.variance is None else None
-    model = MotionICA(k, variance=args.variance or 0.95, representation=args.representation,
-                      random_state=args.seed)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        model.fit(fd)
-    for w in caught:
-        print(f"rtedit: warning: {w.message}", file=sys.stderr)
-    return model
+def settings_from_args(args, *, ranges=(), transfer=None):
+    """The one :class:`~rtedit.edit.settings.Settings` the options describe."""
+    from rtedit.edit.postprocess import PostOptions
+    from rtedit.edit.settings import Decomposition, Preparation, Settings
+    post = PostOptions(filter=not getattr(args, "no_filter", False), cutoff=getattr(args, "cutoff", 6.0),
+                       foot_ik=getattr(args, "foot_ik", False))
+    settings = Settings(
+        prepare=Preparation(facing=args.facing, drop_rest_pose=not args.keep_rest_pose,
+                            retarget=not args.no_retarget, frames=tuple(ranges)),
+        decomposition=Decomposition(args.k if args.variance is None else None, args.variance or 0.95,
+                                    args.representation, args.seed),
+        transfer=transfer, post=post, pure=getattr(args, "pure", False))
+    settings.check()
+    return settings
+
+
+def _fit(args, data, settings, names):
+    """Join and decompose through the pipeline; warnings go to stderr."""
+    from rtedit import pipeline
+    fitted = pipeline.decompose(data, settings, names)
+    print_warnings(fitted.warnings)
+    return fitted.model
 
 
 def _model_summary(model) -> dict:
@@ -123,13 +111,14 @@ def run_decompose(args) -> int:
         args.variance = 0.95
     if args.output and Path(args.output).suffix.lower() != ".npz":
         raise RteditError(f"{args.output}: a model is written as .npz")
-    model = _fit(args, args.files)
+    from rtedit.pipeline import load_inputs
+    model = _fit(args, load_inputs(args.files), settings_from_args(args), _names(args.files))
     if args.output:
         from rtedit.decompose.model_file import save_model
         save_model(model, args.output, force=args.force, inputs=tuple(args.files))
     s = _model_summary(model)
     if args.json:
-        _print_json(s)
+        print_json(s)
         return 0
     print(f"{s['n_components']} components ({s['representation']}, {s['frames']} frames x {s['dims']} dims) "
           f"hold {100 * s['explained_variance_total']:.1f} % of the variance; FastICA "
@@ -165,10 +154,7 @@ def add_transfer(sub) -> None:
     p.add_argument("--amount", type=float, default=1.0, metavar="LAMBDA",
                    help="interpolation from base (0) to stylised (1); default 1")
     p.add_argument("--band", type=int, default=None, help="DTW window in frames")
-    p.add_argument("--no-filter", action="store_true", help="no low-pass filter")
-    p.add_argument("--cutoff", type=float, default=6.0, metavar="HZ", help="low-pass cutoff (default 6 Hz)")
-    p.add_argument("--foot-ik", action="store_true", help="pin the feet during the base's contacts")
-    p.add_argument("--pure", action="store_true", help="the paper's pure reconstruction (drop the PCA residual)")
+    _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
     p.add_argument("--project", metavar="PROJECT.json", help="also save the transfer as a project")
     p.add_argument("--force", action="store_true")
@@ -177,32 +163,29 @@ def add_transfer(sub) -> None:
 
 
 def run_transfer(args) -> int:
-    from rtedit.edit.postprocess import PostOptions
-    from rtedit.edit.transfer import TransferSpec, stylise
-    from rtedit.io.bvh_reader import read_bvh_file
-    from rtedit.io.bvh_writer import write_bvh
+    from rtedit import pipeline
+    from rtedit.edit.transfer import TransferSpec
+    from rtedit.io import save
     from rtedit.io.safe_write import check_output
     if Path(args.output).suffix.lower() != ".bvh":
         raise RteditError(f"{args.output}: the transfer writes a .bvh file")
     inputs = (args.base, args.style)
     check_output(args.output, force=args.force, inputs=inputs)
-    if args.k is None:
-        args.variance = args.variance or 0.95
     spec = TransferSpec(components=args.component, align_dof=args.align_dof, timing=args.timing, frames=args.range,
-                        amount=args.amount, band=args.band, pure=args.pure,
-                        post=PostOptions(filter=not args.no_filter, cutoff=args.cutoff, foot_ik=args.foot_ik))
-    model = _fit(args, list(inputs), ranges=[None, args.style_range])
-    result = stylise(model, spec)
-    frame_time = read_bvh_file(args.base).frame_time_text if args.timing == "base" else None
-    write_bvh(result.motion, args.output, frame_time=frame_time, force=args.force, inputs=inputs)
+                        amount=args.amount, band=args.band)
+    settings = settings_from_args(args, ranges=(None, args.style_range), transfer=spec)
+    data = pipeline.load_inputs(inputs)
+    model = _fit(args, data, settings, _names(inputs))
+    outcome = pipeline.produce(model, (), settings, data)
+    result = outcome.transfer
+    save(result.motion, args.output, force=args.force, inputs=inputs)
     if args.project:
         from rtedit.edit.project import Project, save_project
-        save_project(Project(list(inputs), [None, args.style_range], _decomposition_dict(args, model),
-                             transfer=spec), args.project, force=args.force)
+        save_project(Project(list(inputs), settings), args.project, force=args.force)
     s = result.summary()
     s["output"] = args.output
     if args.json:
-        _print_json(s)
+        print_json(s)
         return 0
     rep = s
     print(f"style component(s) {', '.join(map(str, s['components']))} of {model.n_components_} "
@@ -218,10 +201,8 @@ def run_transfer(args) -> int:
     return 0
 
 
-def _decomposition_dict(args, model) -> dict:
-    return {"n_components": model.n_components_, "variance": args.variance, "representation": args.representation,
-            "seed": args.seed, "facing": args.facing, "drop_rest_pose": not args.keep_rest_pose,
-            "retarget": not args.no_retarget}
+def _names(paths) -> tuple:
+    return tuple(Path(p).name for p in paths)
 
 
 class _Ordered(argparse.Action):
@@ -244,7 +225,7 @@ def add_edit(sub) -> None:
                              ("range", "START:END", "limit the operations that follow to these frames")):
         p.add_argument(f"--{name}", dest=name, action=_Ordered, metavar=meta, help=text, default=None)
     p.add_argument("--fade", type=float, default=0.2, help="cross-fade at range ends, seconds (default 0.2)")
-    p.add_argument("--pure", action="store_true", help="the paper's pure reconstruction (drop the PCA residual)")
+    _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT")
     p.add_argument("--project", metavar="PROJECT.json", help="also save the edits as a project")
     p.add_argument("--force", action="store_true")
@@ -283,75 +264,36 @@ def _parse_ops(ops, fade: float):
 
 
 def run_edit(args) -> int:
-    from rtedit.edit.result import clip_result
-    from rtedit.edit.stack import EditStack
-    from rtedit.io import load
+    from rtedit import pipeline
+    from rtedit.io import save
     from rtedit.io.safe_write import check_output
     ext = Path(args.output).suffix.lower()
     if ext not in (".bvh", ".npz", ".trc"):
         raise RteditError(f"{args.output}: write .bvh (skeletons), .npz or .trc (points)")
     inputs = (args.file,) + ((args.model,) if args.model else ())
     check_output(args.output, force=args.force, inputs=inputs)
-    stack = EditStack(_parse_ops(args.ops, args.fade))
+    records = _parse_ops(args.ops, args.fade)
+    settings = settings_from_args(args)
+    data = pipeline.load_inputs([args.file])
     if args.model:
         from rtedit.decompose.model_file import load_model
         from rtedit.decompose.project_into import project_into
-        model = project_into(load_model(args.model), load(args.file))
+        model = project_into(load_model(args.model), data[0])
     else:
-        model = _fit(args, [args.file])
-    for r in stack.records:  # check every record against the model before writing anything
-        if getattr(r, "component", 0) >= model.n_components_:
-            raise RteditError(f"component {r.component + 1} does not exist (the model has {model.n_components_})")
-    edited = stack.replay(model, pure=args.pure)
-    original = load(args.file)
-    result = original if not stack.records else clip_result(model, edited.x, 0)
-    _write_result(result, args.output, model, edited, force=args.force, inputs=inputs)
+        model = _fit(args, data, settings, _names([args.file]))
+    outcome = pipeline.produce(model, records, settings, data)
+    save(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.project and not args.model:
         from rtedit.edit.project import Project, save_project
-        save_project(Project([args.file], None, _decomposition_dict(args, model), stack, pure=args.pure),
-                     args.project, force=args.force)
-    summary = {"output": args.output, "operations": [r.to_dict() for r in stack.records],
+        from rtedit.edit.stack import EditStack
+        save_project(Project([args.file], settings, EditStack(records)), args.project, force=args.force)
+    summary = {"output": args.output, "operations": [r.to_dict() for r in records],
                "n_components": model.n_components_}
     if args.json:
-        _print_json(summary)
+        print_json(summary)
     else:
-        print(f"{len(stack.records)} operation(s) on {model.n_components_} components; written to {args.output}")
+        print(f"{len(records)} operation(s) on {model.n_components_} components; written to {args.output}")
     return 0
-
-
-def _write_result(result, path, model, edited, *, force, inputs):
-    from rtedit.motion.motion import Motion
-    ext = Path(path).suffix.lower()
-    if isinstance(result, Motion):
-        if ext == ".bvh":
-            from rtedit.io.bvh_reader import read_bvh_file
-            from rtedit.io.bvh_writer import write_bvh
-            frame_time = read_bvh_file(inputs[0]).frame_time_text if str(inputs[0]).lower().endswith(".bvh") else None
-            write_bvh(result, path, frame_time=frame_time, force=force, inputs=inputs)
-        elif ext == ".npz":
-            _write_npz(result, path, model, edited, force=force, inputs=inputs)
-        else:
-            raise RteditError(f"{path}: a skeletal motion is written as .bvh or .npz")
-        return
-    if ext == ".trc":
-        from rtedit.io.point_files import write_trc
-        write_trc(result, path, force=force, inputs=inputs)
-    elif ext == ".npz":
-        from rtedit.io.point_files import write_npz_points
-        write_npz_points(result, path, force=force, inputs=inputs)
-    else:
-        raise RteditError(f"{path}: point data are written as .npz or .trc")
-
-
-def _write_npz(result, path, model, edited, *, force, inputs):
-    """Positions of the result, its edited sources and the model, in one rtedit-model/1 file."""
-    import numpy as np
-
-    from rtedit.decompose.model_file import save_model
-    from rtedit.motion.kinematics import positions
-    extra = {"result_positions": positions(result), "result_fps": np.array(result.fps),
-             "edited_sources": edited.sources}
-    save_model(model, path, force=force, inputs=inputs, extra=extra)
 
 
 def add_apply(sub) -> None:
@@ -364,19 +306,21 @@ def add_apply(sub) -> None:
 
 
 def run_apply(args) -> int:
-    from rtedit.edit.project import build, load_project
+    from rtedit import pipeline
+    from rtedit.edit.project import load_project
+    from rtedit.io import save
     from rtedit.io.safe_write import check_output
     project = load_project(args.project)
     inputs = tuple(project.inputs) + (args.project,)
     check_output(args.output, force=args.force, inputs=inputs)
-    from rtedit.decompose.model_file import load_model
-    model, edited, result, figures = build(project, load_model=load_model)
-    _write_result(result, args.output, model, edited, force=args.force, inputs=inputs)
+    outcome = pipeline.run_project(project)
+    print_warnings(outcome.warnings)
+    save(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.json:
-        _print_json({"output": args.output, "operations": project.edits.to_list(), **figures})
+        print_json({"output": args.output, "operations": project.edits.to_list(), **outcome.figures()})
     else:
         print(f"project replayed ({len(project.edits.records)} edit(s)"
-              f"{', transfer' if project.transfer else ''}); written to {args.output}")
+              f"{', transfer' if project.settings.transfer else ''}); written to {args.output}")
     return 0
 
 
@@ -397,16 +341,18 @@ def run_analyze(args) -> int:
     if args.plot:
         from rtedit.io.safe_write import check_output
         check_output(args.plot, force=args.force, inputs=tuple(args.files))
-    model = _fit(args, args.files)
+    from rtedit.pipeline import load_inputs
+    data = load_inputs(args.files)
+    model = _fit(args, data, settings_from_args(args), _names(args.files))
     out = {"components": component_table(model), **{k: v for k, v in _model_summary(model).items()
                                                      if k in ("frame_ranges", "clips", "n_components")}}
     if args.representations:
-        out["representations"] = representation_table(_load_motions(args.files), model.n_components_, args.seed)
+        out["representations"] = representation_table(data, model.n_components_, args.seed)
     if args.plot:
         from rtedit.analysis.plots import plot_analysis
         plot_analysis(model, out["components"], args.plot, force=args.force)
     if args.json:
-        _print_json(out)
+        print_json(out)
         return 0
     rows = out["components"]
     keys = [k for k in rows[0] if k not in ("component", "style")]

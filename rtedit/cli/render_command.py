@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rtedit.cli.output import print_warnings
 from rtedit.errors import RteditError
 
 
@@ -69,33 +70,26 @@ def add_render(sub) -> None:
 
 def _load(paths, k: int, seed: int, want_model: bool):
     """(items to draw, labels, model or None) for the inputs."""
-    from rtedit.decompose import MotionICA
-    from rtedit.decompose.features import features
+    from rtedit import pipeline
     from rtedit.decompose.model_file import MODEL_FORMAT, load_model
-    from rtedit.io import load
+    from rtedit.edit.settings import Decomposition, Settings
     if len(paths) == 1 and paths[0].lower().endswith(".json"):
-        from rtedit.edit.project import build, load_project
-        model, _, result, _ = build(load_project(paths[0]), load_model=load_model)
-        return [result], [Path(paths[0]).stem], model
+        from rtedit.edit.project import load_project
+        outcome = pipeline.run_project(load_project(paths[0]))
+        print_warnings(outcome.warnings)
+        return [outcome.result], [Path(paths[0]).stem], outcome.model
     if len(paths) == 1 and paths[0].lower().endswith(".npz"):
         with np.load(paths[0], allow_pickle=False) as z:
             is_model = "format" in z.files and str(z["format"]) == MODEL_FORMAT
         if is_model:
-            model = load_model(paths[0])
-            return [], [], model
-    items = [load(p) for p in paths]
+            return [], [], load_model(paths[0])
+    items = pipeline.load_inputs(paths)
     labels = [Path(p).stem for p in paths] if len(paths) > 1 else [""]
     model = None
     if want_model:
-        from rtedit.decompose.prepare import join
-        from rtedit.motion.motion import Motion
-        if all(isinstance(m, Motion) for m in items):
-            data = join(items, names=tuple(labels))
-        elif len(items) == 1:
-            data = features(items[0])
-        else:
-            raise RteditError("only skeletal motions can be joined for --components")
-        model = MotionICA(k, random_state=seed).fit(data)
+        fitted = pipeline.decompose(items, Settings(decomposition=Decomposition(k, seed=seed)), tuple(labels))
+        print_warnings(fitted.warnings)
+        model = fitted.model
     return items, labels, model
 
 

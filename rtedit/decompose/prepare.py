@@ -67,7 +67,7 @@ def retarget(motion: Motion, base: Motion) -> Motion:
     tr = np.broadcast_to(base.skeleton.offsets, motion.translations.shape).copy()
     has_pos = base.skeleton.has_position
     tr[:, has_pos] = motion.translations[:, has_pos] * scale
-    return Motion(base.skeleton, motion.rotations, tr, motion.fps)
+    return motion.replace(skeleton=base.skeleton, translations=tr)
 
 
 def prepare_clip(motion: Motion, base: Motion | None, *, frames: tuple[int, int] | None = None,

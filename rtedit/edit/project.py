@@ -1,7 +1,9 @@
-"""Project files: inputs (relative paths with SHA-256), decomposition settings and edit records.
+"""Project files: inputs (relative paths with SHA-256), settings and edit records.
 
 Replaying a project gives the exact same result; an input that changed
-since the project was saved is reported, never silently used.
+since the project was saved is reported, never silently used. Files of the
+first schema (``rtedit-project/1``: decomposition, transfer and ``pure`` at
+the top) are read too.
 """
 
 from __future__ import annotations
@@ -9,14 +11,18 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from rtedit.edit.operations import EditError
+from rtedit.edit.postprocess import PostOptions
+from rtedit.edit.settings import Decomposition, Preparation, Settings, SettingsError
 from rtedit.edit.stack import EditStack
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
 
-SCHEMA = "rtedit-project/1"
+SCHEMA = "rtedit-project/2"
+OLD_SCHEMA = "rtedit-project/1"
 
 
 class ProjectError(RteditError):
@@ -33,48 +39,28 @@ def sha256(path) -> str:
 
 @dataclass
 class Project:
-    """Everything that reproduces an edit.
+    """Everything that reproduces a result.
 
     Attributes
     ----------
     inputs : list of str
-        Absolute input paths (base first).
-    frames : list of (start, stop) or None
-        A frame range per input (``None`` for the whole clip).
-    decomposition : dict
-        ``n_components``, ``variance``, ``representation``, ``seed``, ``facing``,
-        ``drop_rest_pose``, ``resample``, ``retarget``.
+        Input paths (base first).
+    settings : Settings
     edits : EditStack
-    transfer : TransferSpec or None
-    pure : bool
-    output_clip : int
     hashes : list of str
         SHA-256 of each input when the project was saved (empty for a new project).
     """
 
     inputs: list
-    frames: list = None
-    decomposition: dict = field(default_factory=lambda: {"n_components": 5, "representation": "points", "seed": 0})
+    settings: Settings = field(default_factory=Settings)
     edits: EditStack = field(default_factory=EditStack)
-    transfer: TransferSpec | None = None
-    pure: bool = False
-    output_clip: int = 0
     hashes: list = field(default_factory=list)
-
-    def __post_init__(self):
-        if self.frames is None:
-            self.frames = [None] * len(self.inputs)
 
     def to_json(self, project_path) -> str:
         folder = Path(project_path).resolve().parent
-        inputs = []
-        for p, r in zip(self.inputs, self.frames):
-            inputs.append({"path": os.path.relpath(Path(p).resolve(), folder), "sha256": sha256(p),
-                           "frames": None if r is None else list(r)})
-        return json.dumps({"schema": SCHEMA, "inputs": inputs, "decomposition": self.decomposition,
-                           "edits": self.edits.to_list(),
-                           "transfer": None if self.transfer is None else self.transfer.to_dict(),
-                           "pure": self.pure, "output_clip": self.output_clip}, indent=2) + "\n"
+        inputs = [{"path": os.path.relpath(Path(p).resolve(), folder), "sha256": sha256(p)} for p in self.inputs]
+        return json.dumps({"schema": SCHEMA, "inputs": inputs, "settings": self.settings.to_dict(),
+                           "edits": self.edits.to_list()}, indent=2) + "\n"
 
 
 def save_project(project: Project, path, *, force: bool = False) -> None:
@@ -89,19 +75,21 @@ def load_project(path, *, check_hashes: bool = True) -> Project:
         d = json.loads(path.read_text(encoding="utf-8"))
     except OSError as e:
         raise ProjectError(f"{path}: cannot read project: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise ProjectError(f"{path}: not UTF-8 text (byte {e.start})") from None
     except json.JSONDecodeError as e:
         raise ProjectError(f"{path}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
-    if not isinstance(d, dict) or d.get("schema") != SCHEMA:
-        raise ProjectError(f"{path}: not an rtedit project (schema {d.get('schema') if isinstance(d, dict) else None!r}, "
-                           f"expected {SCHEMA!r})")
+    schema = d.get("schema") if isinstance(d, dict) else None
+    if schema not in (SCHEMA, OLD_SCHEMA):
+        raise ProjectError(f"{path}: not an rtedit project (schema {schema!r}, expected {SCHEMA!r})")
     try:
         inputs = [str((path.resolve().parent / i["path"]).resolve()) for i in d["inputs"]]
-        hashes = [i["sha256"] for i in d["inputs"]]
-        frames = [None if i.get("frames") is None else tuple(i["frames"]) for i in d["inputs"]]
-        project = Project(inputs, frames, dict(d["decomposition"]), EditStack.from_list(d.get("edits", [])),
-                          None if d.get("transfer") is None else TransferSpec.from_dict(d["transfer"]),
-                          bool(d.get("pure", False)), int(d.get("output_clip", 0)), hashes)
-    except (KeyError, TypeError, ValueError) as e:
+        hashes = [str(i["sha256"]) for i in d["inputs"]]
+        settings = Settings.from_dict(d["settings"]) if schema == SCHEMA else _settings_of_schema_1(d)
+        project = Project(inputs, settings, EditStack.from_list(d.get("edits", [])), hashes)
+    except SettingsError as e:
+        raise ProjectError(f"{path}: {e}") from None
+    except (KeyError, TypeError, ValueError, EditError) as e:
         raise ProjectError(f"{path}: malformed project ({type(e).__name__}: {e})") from None
     if check_hashes:
         for p, h in zip(project.inputs, project.hashes):
@@ -113,43 +101,22 @@ def load_project(path, *, check_hashes: bool = True) -> Project:
     return project
 
 
-def build(project: Project, load_model=None):
-    """Decompose the project's inputs and replay its edits.
-
-    Returns
-    -------
-    model : MotionICA
-    edited : EditResult
-    result : Motion or PointMotion
-        The output clip after the edits (and the transfer, if any).
-    extra : dict
-        The transfer's figures, or an empty dict.
-    """
-    from rtedit.decompose import MotionICA
-    from rtedit.decompose.features import features
-    from rtedit.decompose.prepare import join
-    from rtedit.edit.result import clip_result
-    from rtedit.edit.transfer import stylise
-    from rtedit.io import load
-    from rtedit.motion.motion import Motion
-
-    data = [load(p) for p in project.inputs]
-    dec = project.decomposition
-    if all(isinstance(m, Motion) for m in data):
-        fd = join(data, representation=dec.get("representation", "points"), ranges=project.frames,
-                  names=tuple(Path(p).name for p in project.inputs), facing=dec.get("facing", "auto"),
-                  drop_rest_pose=dec.get("drop_rest_pose", True), resample=dec.get("resample", True),
-                  retarget_to_base=dec.get("retarget", True))
-    elif len(data) == 1:
-        fd = features(data[0])
-    else:
-        raise ProjectError("joining several marker or particle files is not supported in a project")
-    model = MotionICA(dec.get("n_components"), variance=dec.get("variance", 0.95),
-                      representation=dec.get("representation", "points"), random_state=dec.get("seed", 0)).fit(fd)
-    edited = project.edits.replay(model, pure=project.pure, load_model=load_model)
-    if project.transfer is not None:
-        tr = stylise(model, project.transfer, edited)
-        return model, edited, tr.motion, tr.summary()
-    if not project.edits.records and isinstance(data[project.output_clip], Motion):
-        return model, edited, data[project.output_clip], {}
-    return model, edited, clip_result(model, edited.x, project.output_clip), {}
+def _settings_of_schema_1(d: dict) -> Settings:
+    """Settings of a ``rtedit-project/1`` file (its transfer held the post-processing)."""
+    dec = dict(d["decomposition"])
+    transfer = d.get("transfer")
+    post, pure = PostOptions(), bool(d.get("pure", False))
+    if transfer is not None:
+        transfer = dict(transfer)
+        post = PostOptions(**transfer.pop("post", {}))
+        pure = bool(transfer.pop("pure", pure))
+        transfer = TransferSpec.from_dict(transfer)
+    prepare = Preparation(facing=dec.get("facing", "auto"), drop_rest_pose=dec.get("drop_rest_pose", True),
+                          resample=dec.get("resample", True), retarget=dec.get("retarget", True),
+                          frames=tuple(None if i.get("frames") is None else tuple(i["frames"]) for i in d["inputs"]))
+    decomposition = Decomposition(dec.get("n_components"), dec.get("variance") or 0.95,
+                                  dec.get("representation", "points"), dec.get("seed", 0))
+    out = replace(Settings(), prepare=prepare, decomposition=decomposition, transfer=transfer, post=post, pure=pure,
+                  output_clip=int(d.get("output_clip", 0)))
+    out.check()
+    return out

@@ -1,4 +1,4 @@
-"""The edit stack: records replayed on a decomposition, with undo and redo."""
+"""The edit stack: records replayed on a decomposition."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rtedit.edit.operations import Edit, EditContext, Groups, from_dict
+from rtedit.edit.operations import EditContext, Groups, from_dict
 
 
 @dataclass(frozen=True)
@@ -34,28 +34,9 @@ class EditResult:
 
 @dataclass
 class EditStack:
-    """A list of edit records; undo pops one, redo puts it back."""
+    """A list of edit records, replayed in order (undo lives in the editor's session history)."""
 
     records: list = field(default_factory=list)
-    redo_records: list = field(default_factory=list)
-
-    def push(self, record: Edit) -> None:
-        self.records.append(record)
-        self.redo_records.clear()
-
-    def undo(self) -> Edit | None:
-        if not self.records:
-            return None
-        r = self.records.pop()
-        self.redo_records.append(r)
-        return r
-
-    def redo(self) -> Edit | None:
-        if not self.redo_records:
-            return None
-        r = self.redo_records.pop()
-        self.records.append(r)
-        return r
 
     def to_list(self) -> list[dict]:
         return [r.to_dict() for r in self.records]

@@ -9,13 +9,13 @@ PCA residual is kept unless ``pure``.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from rtedit.decompose.style_scores import auto_components, style_scores
 from rtedit.decompose.ica import MotionICA
 from rtedit.decompose.prepare import join
+from rtedit.decompose.style_scores import auto_components, style_scores
 from rtedit.edit.align import DEFAULT_DOF, dof_signal, sample_rows, warp
 from rtedit.edit.operations import EditError, window
 from rtedit.edit.postprocess import Finished, PostOptions, finish, to_file_frame
@@ -47,9 +47,9 @@ class TransferSpec:
         Cross-fade at the range's ends, seconds.
     band : int or None
         DTW window half-width in frames.
-    pure : bool
-        The paper's pure reconstruction instead of keeping the residual.
-    post : PostOptions
+
+    Post-processing and the pure reconstruction are settings of every
+    result, not of the transfer alone (:class:`rtedit.edit.settings.Settings`).
     """
 
     components: object = "auto"
@@ -59,8 +59,6 @@ class TransferSpec:
     amount: float = 1.0
     fade: float = 0.2
     band: int | None = None
-    pure: bool = False
-    post: PostOptions = field(default_factory=PostOptions)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -71,12 +69,11 @@ class TransferSpec:
     @classmethod
     def from_dict(cls, d: dict) -> "TransferSpec":
         d = dict(d)
-        post = PostOptions(**d.pop("post", {}))
         if d.get("components") not in (None, "auto"):
             d["components"] = tuple(int(c) for c in d["components"])
         if d.get("frames") is not None:
             d["frames"] = tuple(d["frames"])
-        return cls(post=post, **d)
+        return cls(**d)
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,8 +152,12 @@ class Transferred:
     warp: np.ndarray
 
 
-def transferred(model: MotionICA, spec: TransferSpec, edited=None) -> Transferred:
-    """Split, align and replace (6.8) on a fitted joined model; no post-processing."""
+def transferred(model: MotionICA, spec: TransferSpec, edited=None, *, pure: bool = False) -> Transferred:
+    """Split, align and replace (6.8) on a fitted joined model; no post-processing.
+
+    ``pure`` rebuilds from the components alone (the paper's reconstruction)
+    instead of keeping the base's PCA residual.
+    """
     fd = model.data_
     if len(fd.clips) < 2:
         raise EditError("style transfer needs a model of two joined motions")
@@ -193,23 +194,27 @@ def transferred(model: MotionICA, spec: TransferSpec, edited=None) -> Transferre
     w = spec.amount * window(n, frames, fade)
     u_new = ua.copy()
     u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])
-    x_new = model.inverse_transform(u_new) if spec.pure else xa + (u_new - ua) @ mix.T
+    x_new = model.inverse_transform(u_new) if pure else xa + (u_new - ua) @ mix.T
     return Transferred(u_new, x_new, reference, turned_by, tuple(comps), scores, warp_map)
 
 
-def stylise(model: MotionICA, spec: TransferSpec, edited=None) -> TransferResult:
+def stylise(model: MotionICA, spec: TransferSpec, edited=None, *, post: PostOptions = PostOptions(),
+            pure: bool = False) -> TransferResult:
     """Transfer from the second joined clip onto the first of a fitted joined model, post-processed.
 
     Parameters
     ----------
     edited : EditResult, optional
         Sources and features after an edit stack; default the model's own.
+    post : PostOptions
+    pure : bool
+        See :func:`transferred`.
     """
     fd = model.data_
-    t = transferred(model, spec, edited)
+    t = transferred(model, spec, edited, pure=pure)
     clip_a, clip_b = fd.clips[0], fd.clips[1]
     points = _positions_of(fd.representation, t.x, t.reference)
-    fin = finish(points, t.reference, spec.post)
+    fin = finish(points, t.reference, post)
     if spec.timing == "base":
         out = to_file_frame(fin.motion, clip_a)
     else:
@@ -226,13 +231,13 @@ def stylise(model: MotionICA, spec: TransferSpec, edited=None) -> TransferResult
 
 
 def transfer(base: Motion, style: Motion, *, k: int = 5, seed: int = 0, spec: TransferSpec = TransferSpec(),
-             representation: str = "points", style_frames: tuple | None = None, facing: str = "auto",
-             names: tuple = ("base", "style")) -> TransferResult:
+             post: PostOptions = PostOptions(), representation: str = "points", style_frames: tuple | None = None,
+             facing: str = "auto", names: tuple = ("base", "style")) -> TransferResult:
     """The whole pipeline: join ``base`` and ``style``, decompose into ``k``, stylise."""
     fd = join([base, style], representation=representation, ranges=[None, style_frames], facing=facing,
               names=names)
     model = MotionICA(k, representation=representation, random_state=seed).fit(fd)
-    return stylise(model, spec)
+    return stylise(model, spec, post=post)
 
 
 def interpolate(a: Motion, b: Motion, lam: float) -> Motion:

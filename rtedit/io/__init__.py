@@ -1,8 +1,10 @@
 """Reading and writing motion files (numeric core).
 
-One loader, :func:`load`, picks the reader by extension; every reader
-raises a subclass of :class:`rtedit.errors.FileFormatError` that says
-``path:line:col`` where it can.
+:func:`load` picks the reader by extension and :func:`save`, its mirror,
+the writer; every reader raises a subclass of
+:class:`rtedit.errors.FileFormatError` that says ``path:line:col`` where it
+can. Writers never overwrite an input and replace an existing output only
+with ``force``.
 """
 
 from __future__ import annotations
@@ -10,14 +12,17 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from rtedit.errors import FileFormatError
+from rtedit.errors import FileFormatError, OutputPathError
+from rtedit.motion.motion import Motion
+from rtedit.motion.point_motion import PointMotion
 
 READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc"}
+WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc")}
 
 
 def load(path: str | os.PathLike):
-    """Read a motion file: BVH -> :class:`~rtedit.motion.Motion`; NPZ, C3D, TRC ->
-    :class:`~rtedit.motion.point_motion.PointMotion`."""
+    """Read a motion file: BVH and rtedit-motion NPZ -> :class:`~rtedit.motion.Motion`;
+    point NPZ, C3D, TRC -> :class:`~rtedit.motion.point_motion.PointMotion`."""
     path = os.fspath(path)
     ext = Path(path).suffix.lower()
     if ext not in READERS:
@@ -29,5 +34,43 @@ def load(path: str | os.PathLike):
         from rtedit.io.bvh_reader import read_bvh
         return read_bvh(path)
     from rtedit.io import point_files
+    if ext == ".npz":
+        from rtedit.io.npz_motion import MOTION_FORMAT, npz_format, read_npz_motion
+        if npz_format(path) == MOTION_FORMAT:
+            return read_npz_motion(path)
     return {"npz": point_files.read_npz_points, "c3d": point_files.read_c3d,
             "trc": point_files.read_trc}[READERS[ext]](path)
+
+
+def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = False, inputs: tuple = ()) -> None:
+    """Write a motion by the path's extension (the mirror of :func:`load`).
+
+    A skeletal motion goes to BVH (its own frame time text kept) or NPZ;
+    point data to NPZ or TRC. The file is written atomically.
+
+    Parameters
+    ----------
+    force : bool
+        Replace an existing file (never one of ``inputs``).
+    inputs : tuple of path
+        Files the result was made from; writing over one is refused.
+    """
+    ext = Path(path).suffix.lower()
+    kind = Motion if isinstance(obj, Motion) else PointMotion if isinstance(obj, PointMotion) else None
+    if kind is None:
+        raise TypeError(f"save writes a Motion or PointMotion, not {type(obj).__name__}")
+    if ext not in WRITERS[kind]:
+        what = "a skeletal motion" if kind is Motion else "point data"
+        raise OutputPathError(f"{path}: {what} is written as {' or '.join(WRITERS[kind])}")
+    if kind is Motion and ext == ".bvh":
+        from rtedit.io.bvh_writer import write_bvh
+        write_bvh(obj, path, force=force, inputs=inputs)
+    elif kind is Motion:
+        from rtedit.io.npz_motion import write_npz_motion
+        write_npz_motion(obj, path, force=force, inputs=inputs)
+    elif ext == ".npz":
+        from rtedit.io.point_files import write_npz_points
+        write_npz_points(obj, path, force=force, inputs=inputs)
+    else:
+        from rtedit.io.point_files import write_trc
+        write_trc(obj, path, force=force, inputs=inputs)

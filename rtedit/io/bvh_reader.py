@@ -312,4 +312,5 @@ def read_bvh_file(path: str | os.PathLike) -> BVHFile:
 def read_bvh(path: str | os.PathLike) -> Motion:
     """Read a BVH file into a :class:`Motion`."""
     bvh = read_bvh_file(path)
-    return motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time))
+    return motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time),
+                                bvh.frame_time_text)

@@ -46,7 +46,7 @@ def format_bvh(motion: Motion, frame_time: str | float | None = None) -> str:
 
     emit(0, 0)
     if frame_time is None:
-        frame_time = f"{1.0 / motion.fps:.7f}"
+        frame_time = motion.frame_time or f"{1.0 / motion.fps:.7f}"
     elif not isinstance(frame_time, str):
         frame_time = f"{float(frame_time):.7f}"
     buf.write(f"MOTION\nFrames: {motion.n_frames}\nFrame Time: {frame_time}\n")

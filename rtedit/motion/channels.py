@@ -14,7 +14,7 @@ from rtedit.motion.motion import Motion
 from rtedit.motion.skeleton import Skeleton
 
 
-def motion_from_channels(skeleton: Skeleton, values: np.ndarray, fps: float) -> Motion:
+def motion_from_channels(skeleton: Skeleton, values: np.ndarray, fps: float, frame_time: str | None = None) -> Motion:
     """Sample channel values into local rotations and translations.
 
     Parameters
@@ -44,7 +44,7 @@ def motion_from_channels(skeleton: Skeleton, values: np.ndarray, fps: float) -> 
             continue
         cols = np.array([c for _, c in group])  # (joints, len(order))
         rotations[:, joints] = quat.from_euler(values[:, cols], order)
-    return Motion(skeleton, rotations, translations, fps)
+    return Motion(skeleton, rotations, translations, fps, frame_time)
 
 
 def channel_values(motion: Motion) -> np.ndarray:

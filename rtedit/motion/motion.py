@@ -32,12 +32,17 @@ class Motion:
         equal the rest offset on every frame.
     fps : float
         Frames per second.
+    frame_time : str, optional
+        The frame time as the file wrote it (``"0.0083333"``), kept so that
+        writing the motion back gives the same text; dropped when the frame
+        rate changes. ``None``: ``1 / fps``.
     """
 
     skeleton: Skeleton
     rotations: np.ndarray
     translations: np.ndarray
     fps: float
+    frame_time: str | None = None
 
     def __post_init__(self):
         r = _readonly(self.rotations)
@@ -85,8 +90,10 @@ class Motion:
     def replace(self, **changes) -> "Motion":
         """A copy with some fields replaced (arrays are validated again)."""
         fields = dict(skeleton=self.skeleton, rotations=self.rotations,
-                      translations=self.translations, fps=self.fps)
+                      translations=self.translations, fps=self.fps, frame_time=self.frame_time)
         fields.update(changes)
+        if "fps" in changes and "frame_time" not in changes and float(changes["fps"]) != self.fps:
+            fields["frame_time"] = None
         return Motion(**fields)
 
     def frames(self, start: int | None = None, stop: int | None = None) -> "Motion":
@@ -129,7 +136,7 @@ class Motion:
         a = (src - i0)[:, None]
         rot = quat.slerp(self.rotations[i0], self.rotations[i1], np.broadcast_to(a, (src.size, self.skeleton.n_joints)))
         tr = self.translations[i0] * (1 - a[..., None]) + self.translations[i1] * a[..., None]
-        return Motion(self.skeleton, rot, tr, self.fps)
+        return self.replace(rotations=rot, translations=tr)
 
 
 def concatenate(motions: list[Motion]) -> Motion:
@@ -150,4 +157,4 @@ def concatenate(motions: list[Motion]) -> Motion:
     return Motion(first.skeleton,
                   np.concatenate([m.rotations for m in motions]),
                   np.concatenate([m.translations for m in motions]),
-                  first.fps)
+                  first.fps, first.frame_time)

@@ -138,7 +138,3 @@ class Skeleton:
                 return (f"joint {j} differs: {self.names[j]!r} (parent {self.parents[j]}) "
                         f"vs {other.names[j]!r} (parent {other.parents[j]})")
         return None
-
-    def with_offsets(self, offsets: np.ndarray) -> "Skeleton":
-        """The same hierarchy with other rest offsets (retargeting onto other proportions)."""
-        return Skeleton(self.names, self.parents, offsets, self.channels, self.end_sites)

@@ -1,0 +1,256 @@
+"""Every setting that decides a result, in one object that round-trips through JSON.
+
+:class:`Settings` is what a project file, the editor's recovery file and
+every command-line entry point share: preparation switches, the
+decomposition, the transfer (with lambda), post-processing, playback and the
+names a user gave components. Edit records are not settings; they are kept
+beside them (:mod:`rtedit.edit.stack`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+
+from rtedit.edit.postprocess import PostOptions
+from rtedit.edit.transfer import TransferSpec
+from rtedit.errors import RteditError
+from rtedit.motion.representations import REPRESENTATIONS
+
+FACINGS = ("auto", "clip", "frame", "none")
+
+
+class SettingsError(RteditError):
+    """A settings value is missing, of the wrong type or out of range."""
+
+
+@dataclass(frozen=True)
+class Preparation:
+    """How clips are prepared before they are joined (the paper's 6.2-6.3).
+
+    Attributes
+    ----------
+    facing : {"auto", "clip", "frame", "none"}
+    drop_rest_pose : bool
+        Leave out a leading reference pose (CMU clips start with one).
+    resample : bool
+        Resample the other clips to the base clip's frame rate.
+    retarget : bool
+        Put the other clips on the base skeleton.
+    frames : tuple of ((start, stop) or None)
+        A frame range per input (half-open, the file's numbering); an
+        empty tuple or ``None`` entries use whole clips.
+    """
+
+    facing: str = "auto"
+    drop_rest_pose: bool = True
+    resample: bool = True
+    retarget: bool = True
+    frames: tuple = ()
+
+    def frames_for(self, n_inputs: int) -> list:
+        """One range or ``None`` per input."""
+        got = list(self.frames) + [None] * (n_inputs - len(self.frames))
+        return got[:n_inputs]
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """How many components, in which representation, from which seed.
+
+    Attributes
+    ----------
+    n_components : int or None
+        ``None`` chooses it from ``variance``.
+    variance : float
+        Share of the variance the components hold when ``n_components`` is
+        ``None``.
+    representation : str
+        One of :data:`rtedit.motion.representations.REPRESENTATIONS`.
+    seed : int
+        FastICA's random state.
+    """
+
+    n_components: int | None = 5
+    variance: float = 0.95
+    representation: str = "points"
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Playback:
+    """How the result plays (the editor and video renders).
+
+    Attributes
+    ----------
+    speed : float
+        Playback rate (1 is real time).
+    loop : (start, stop) or None
+        Frames that play in a loop; default the whole result.
+    """
+
+    speed: float = 1.0
+    loop: tuple | None = None
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything besides the inputs and edit records that decides a result.
+
+    Attributes
+    ----------
+    prepare : Preparation
+    decomposition : Decomposition
+    transfer : TransferSpec or None
+        Style transfer from the second input onto the first (with lambda
+        as ``transfer.amount``); ``None`` for edits alone.
+    post : PostOptions
+        Post-processing of every skeletal result (6.9).
+    pure : bool
+        The paper's pure reconstruction instead of keeping the PCA residual.
+    output_clip : int
+        Which joined input an edit (without transfer) writes.
+    playback : Playback
+    component_names : tuple of (int, str)
+        Names given by the user, by 0-based component.
+    """
+
+    prepare: Preparation = field(default_factory=Preparation)
+    decomposition: Decomposition = field(default_factory=Decomposition)
+    transfer: TransferSpec | None = None
+    post: PostOptions = field(default_factory=PostOptions)
+    pure: bool = False
+    output_clip: int = 0
+    playback: Playback = field(default_factory=Playback)
+    component_names: tuple = ()
+
+    def to_dict(self) -> dict:
+        """JSON-ready (ranges as lists, component names keyed by 0-based number)."""
+        d = asdict(self)
+        d["prepare"]["frames"] = [None if r is None else list(r) for r in self.prepare.frames]
+        d["transfer"] = None if self.transfer is None else self.transfer.to_dict()
+        d["playback"]["loop"] = None if self.playback.loop is None else list(self.playback.loop)
+        d["component_names"] = {str(i): name for i, name in self.component_names}
+        return d
+
+    @classmethod
+    def from_dict(cls, d) -> "Settings":
+        """The inverse of :meth:`to_dict`; missing keys take their defaults.
+
+        Raises
+        ------
+        SettingsError
+            Naming the key, for an unknown key, a value of the wrong type or
+            one out of range.
+        """
+        d = dict(_mapping(d, "settings"))
+        parts = {}
+        for key, kind in (("prepare", Preparation), ("decomposition", Decomposition), ("post", PostOptions),
+                          ("playback", Playback)):
+            parts[key] = _dataclass_from(kind, d.pop(key, {}), key)
+        prep = parts["prepare"]
+        parts["prepare"] = replace(prep, frames=tuple(_range(r, f"prepare.frames[{i}]", optional=True)
+                                                      for i, r in enumerate(_list(prep.frames, "prepare.frames"))))
+        loop = parts["playback"].loop
+        parts["playback"] = replace(parts["playback"], loop=_range(loop, "playback.loop", optional=True))
+        transfer = d.pop("transfer", None)
+        if transfer is not None:
+            try:
+                transfer = TransferSpec.from_dict(dict(_mapping(transfer, "transfer")))
+            except TypeError as e:
+                raise SettingsError(f"transfer: {e}") from None
+        names = _mapping(d.pop("component_names", {}), "component_names")
+        try:
+            names = tuple(sorted((int(i), str(n)) for i, n in names.items()))
+        except ValueError:
+            raise SettingsError("component_names: keys must be component numbers (from 0)") from None
+        scalars = _dataclass_from(cls, d, "settings", allowed={"pure", "output_clip"})
+        out = cls(transfer=transfer, component_names=names, pure=scalars.pure, output_clip=scalars.output_clip,
+                  **parts)
+        out.check()
+        return out
+
+    def check(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range."""
+        prep, dec, post, play = self.prepare, self.decomposition, self.post, self.playback
+        if prep.facing not in FACINGS:
+            raise SettingsError(f"prepare.facing must be one of {', '.join(FACINGS)}, not {prep.facing!r}")
+        if dec.n_components is not None and (not isinstance(dec.n_components, int) or dec.n_components < 1):
+            raise SettingsError(f"decomposition.n_components must be a whole number >= 1, not {dec.n_components!r}")
+        if not (isinstance(dec.variance, (int, float)) and 0 < dec.variance <= 1):
+            raise SettingsError(f"decomposition.variance must be in (0, 1], not {dec.variance!r}")
+        if dec.representation not in REPRESENTATIONS:
+            raise SettingsError(f"decomposition.representation must be one of {', '.join(REPRESENTATIONS)}, "
+                                f"not {dec.representation!r}")
+        if not (_finite(post.cutoff) and post.cutoff > 0):
+            raise SettingsError(f"post.cutoff must be a positive number of Hz, not {post.cutoff!r}")
+        if not (_finite(play.speed) and play.speed > 0):
+            raise SettingsError(f"playback.speed must be positive, not {play.speed!r}")
+        if self.transfer is not None and not _finite(self.transfer.amount):
+            raise SettingsError(f"transfer.amount must be a finite number, not {self.transfer.amount!r}")
+        if not isinstance(self.output_clip, int) or self.output_clip < 0:
+            raise SettingsError(f"output_clip must be a whole number >= 0, not {self.output_clip!r}")
+
+    def name_of(self, component: int) -> str:
+        """The user's name for a 0-based component, or ``""``."""
+        return dict(self.component_names).get(component, "")
+
+    def with_name(self, component: int, name: str) -> "Settings":
+        """A copy with ``component`` named ``name`` (an empty name removes it)."""
+        names = dict(self.component_names)
+        names.pop(component, None)
+        if name:
+            names[component] = name
+        return replace(self, component_names=tuple(sorted(names.items())))
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _mapping(value, where: str) -> dict:
+    if not isinstance(value, dict):
+        raise SettingsError(f"{where} must be an object, not {type(value).__name__}")
+    return value
+
+
+def _list(value, where: str) -> list:
+    if value is None:
+        return []
+    if not isinstance(value, (list, tuple)):
+        raise SettingsError(f"{where} must be a list, not {type(value).__name__}")
+    return list(value)
+
+
+def _range(value, where: str, *, optional: bool):
+    if value is None and optional:
+        return None
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
+        raise SettingsError(f"{where} must be [start, stop] in whole frames, not {value!r}")
+    if not 0 <= value[0] < value[1]:
+        raise SettingsError(f"{where} must have 0 <= start < stop, not {list(value)}")
+    return tuple(value)
+
+
+_TYPES = {bool: (bool,), int: (int,), float: (int, float), str: (str,)}
+
+
+def _dataclass_from(kind, d, where: str, allowed: set | None = None):
+    """``kind(**d)`` with each key known and each scalar of its field's type."""
+    d = _mapping(d, where)
+    known = {f.name: f for f in fields(kind)}
+    names = set(known) if allowed is None else allowed
+    unknown = sorted(set(d) - names)
+    if unknown:
+        raise SettingsError(f"{where}: unknown setting {unknown[0]!r} (known: {', '.join(sorted(names))})")
+    for key, value in d.items():
+        want = _TYPES.get(_field_type(known[key]))
+        if want and value is not None and (not isinstance(value, want) or (bool not in want and isinstance(value, bool))):
+            raise SettingsError(f"{where}.{key} must be {want[-1].__name__}, not {value!r}")
+    return kind(**{k: v for k, v in d.items() if k in names})
+
+
+def _field_type(f):
+    t = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
+    return {"bool": bool, "int": int, "float": float, "str": str}.get(t.split(" |")[0].strip())

@@ -1,0 +1,176 @@
+"""The one workflow every entry point calls.
+
+Load the inputs, prepare and join them, fit the decomposition, replay the
+edit records, transfer style, post-process, produce the result:
+
+>>> outcome = run(["walk.bvh", "sneak.bvh"], Settings(transfer=TransferSpec()))  # doctest: +SKIP
+>>> save(outcome.result, "sneaky-walk.bvh")                                      # doctest: +SKIP
+
+The command line (``decompose``, ``transfer``, ``edit``, ``apply``,
+``analyze``, ``render``), project files and the editor's worker all go
+through :func:`decompose` and :func:`produce`, so one set of
+:class:`~rtedit.edit.settings.Settings` gives one array wherever it is used.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from rtedit.decompose import MotionICA
+from rtedit.decompose.features import FeatureData, features
+from rtedit.decompose.model_file import load_model
+from rtedit.decompose.prepare import join
+from rtedit.edit.operations import EditError
+from rtedit.edit.project import Project
+from rtedit.edit.result import clip_result
+from rtedit.edit.settings import Settings
+from rtedit.edit.stack import EditResult, EditStack
+from rtedit.edit.transfer import TransferResult, stylise
+from rtedit.errors import RteditError
+from rtedit.io import load
+from rtedit.motion.motion import Motion
+
+
+@dataclass(frozen=True, eq=False)
+class Fitted:
+    """A fitted decomposition and what fitting said.
+
+    Attributes
+    ----------
+    model : MotionICA
+    warnings : tuple of str
+        FastICA's recoverable problems (non-convergence and what was done),
+        for the caller to show.
+    """
+
+    model: MotionICA
+    warnings: tuple = ()
+
+
+@dataclass(frozen=True, eq=False)
+class Outcome:
+    """Everything one run produced.
+
+    Attributes
+    ----------
+    model : MotionICA
+    edited : EditResult
+        Sources and features after the edit records.
+    result : Motion or PointMotion
+        What is written: the transfer's result, the edited output clip, or
+        the output clip unchanged when there is nothing to do.
+    transfer : TransferResult or None
+    warnings : tuple of str
+    """
+
+    model: MotionICA
+    edited: EditResult
+    result: object
+    transfer: TransferResult | None
+    warnings: tuple = ()
+
+    def figures(self) -> dict:
+        """The transfer's JSON-ready figures, or an empty dict."""
+        return {} if self.transfer is None else self.transfer.summary()
+
+
+def load_inputs(paths) -> list:
+    """Every input through the one loader, :func:`rtedit.io.load`."""
+    return [load(p) for p in paths]
+
+
+def features_of(data: list, settings: Settings, names: tuple | None = None) -> FeatureData:
+    """Prepare and join skeletal motions, or take one point motion's features.
+
+    Raises
+    ------
+    RteditError
+        For several point motions: markers and particles of two files do
+        not correspond.
+    """
+    dec, prep = settings.decomposition, settings.prepare
+    if data and all(isinstance(d, Motion) for d in data):
+        return join(data, representation=dec.representation, names=names, ranges=prep.frames_for(len(data)),
+                    drop_rest_pose=prep.drop_rest_pose, resample=prep.resample, retarget_to_base=prep.retarget,
+                    facing=prep.facing)
+    if len(data) == 1:
+        return features(data[0])
+    if any(getattr(d, "kind", "skeleton") == "particles" for d in data):
+        raise RteditError("particle motions cannot be joined: particles of two simulations do not correspond "
+                          "(decompose one at a time)")
+    raise RteditError("only skeletal motions can be joined; decompose one marker file at a time")
+
+
+def decompose(data: list, settings: Settings, names: tuple | None = None) -> Fitted:
+    """Prepare, join and fit the decomposition the settings describe.
+
+    Parameters
+    ----------
+    data : list of Motion or PointMotion
+        The inputs, base first.
+    names : tuple of str, optional
+        One per input (shown in figures and the editor).
+    """
+    dec = settings.decomposition
+    fd = features_of(data, settings, names)
+    model = MotionICA(dec.n_components, variance=dec.variance, representation=dec.representation,
+                      random_state=dec.seed)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model.fit(fd)
+    return Fitted(model, tuple(str(w.message) for w in caught))
+
+
+def produce(model: MotionICA, records, settings: Settings, data: list | None = None, *,
+            load_model=None, fitted_warnings: tuple = ()) -> Outcome:
+    """Replay the edit records, transfer style and post-process.
+
+    Parameters
+    ----------
+    model : MotionICA
+        Fitted (by :func:`decompose`, or projected into another model).
+    records : sequence of Edit
+    data : list, optional
+        The inputs as loaded: with no records and no transfer, the output
+        clip is returned as it was read instead of a reconstruction.
+    load_model : callable, optional
+        Reads another model file (for copy-and-add records).
+    """
+    records = list(records)
+    edited = EditStack(records).replay(model, pure=settings.pure, load_model=load_model)
+    if settings.transfer is not None:
+        tr = stylise(model, settings.transfer, edited, post=settings.post, pure=settings.pure)
+        return Outcome(model, edited, tr.motion, tr, fitted_warnings)
+    clip = settings.output_clip
+    if not 0 <= clip < len(model.data_.frame_ranges):
+        raise EditError(f"output clip {clip + 1} does not exist (the model joins {len(model.data_.frame_ranges)})")
+    if not records and data is not None and isinstance(data[clip], Motion):
+        return Outcome(model, edited, data[clip], None, fitted_warnings)
+    return Outcome(model, edited, clip_result(model, edited.x, clip, settings.post), None, fitted_warnings)
+
+
+def run(inputs, settings: Settings, records=(), *, names: tuple | None = None) -> Outcome:
+    """The whole workflow on paths or loaded motions.
+
+    Parameters
+    ----------
+    inputs : list of path or of Motion / PointMotion
+    records : sequence of Edit
+    names : tuple of str, optional
+        Default the file names.
+    """
+    inputs = list(inputs)
+    paths = [i for i in inputs if isinstance(i, (str, os.PathLike))]
+    data = load_inputs(inputs) if len(paths) == len(inputs) else inputs
+    if names is None and paths:
+        names = tuple(Path(p).name for p in paths)
+    fitted = decompose(data, settings, names)
+    return produce(fitted.model, records, settings, data, load_model=load_model, fitted_warnings=fitted.warnings)
+
+
+def run_project(project: Project) -> Outcome:
+    """Replay a project file's inputs, settings and records."""
+    return run(project.inputs, project.settings, project.edits.records)
