@@ -19,6 +19,7 @@ from rtedit.edit.postprocess import PostOptions
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
 from rtedit.motion.representations import REPRESENTATIONS
+from rtedit.render.encode import frame_count
 from rtedit.render.views import group_name
 
 
@@ -339,7 +340,7 @@ class EditorApp:
         pb = s.playback
         duration = self.duration()
         fps = s.results.model.data_.fps if s.results.model is not None else (s.motions[0].fps if s.motions else 30)
-        n = int(round(duration * fps)) + 1
+        n = frame_count(duration, fps)
         if imgui.button("pause" if pb.playing else "play"):
             pb.playing = not pb.playing
         imgui.same_line()

@@ -76,7 +76,7 @@ def render_demo_video(session, path: str, *, force: bool = False) -> None:
     views = motions_view(ctx, items, size, labels=["A: walk", "B: sneak", "A with the style of B"])
     fps = encode.DEFAULT_FPS[kind]
     duration = items[0].duration
-    count = int(np.floor(duration * fps + 1e-9)) + 1
+    count = encode.frame_count(duration, fps)
     fr = FrameRenderer(ctx, size, antialias="msaa")
     try:
         encode.write_video((fr.image(views, i / fps) for i in range(count)), count, path, fps, force=force)

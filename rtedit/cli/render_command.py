@@ -133,7 +133,7 @@ def run_render(args) -> int:
             fps = args.fps or encode.DEFAULT_FPS[kind]
             if not 1 <= fps <= 240:
                 raise RteditError(f"--fps {fps:g} must be between 1 and 240")
-            count = int(np.floor(duration * fps + 1e-9)) + 1
+            count = encode.frame_count(duration, fps)
             encode.write_video((fr.image(views, i / fps) for i in range(count)), count, args.output, fps,
                                force=args.force, inputs=tuple(args.inputs))
     finally:
