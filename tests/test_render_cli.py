@@ -5,12 +5,13 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
-import numpy as np
 import pytest
 
-from conftest import clip_path
+from conftest import clip_path, require
 from rtedit.io.bvh_writer import write_bvh
+from rtedit.render.encode import frame_count
 from rtedit.synth import generate
 
 
@@ -43,10 +44,10 @@ def test_mp4_and_gif(gl_ctx, walk, tmp_path):
     frames = iio.imread(mp4)
     duration = (generate("walk", cycles=1).n_frames - 1) / 120
     assert meta["codec"] == "h264" and "yuv420p" in meta["pix_fmt"] and meta["fps"] == 30
-    assert frames.shape[0] == int(np.floor(duration * 30 + 1e-9)) + 1 and frames.shape[1:3] == (108, 192)
+    assert frames.shape[0] == frame_count(duration, 30) and frames.shape[1:3] == (108, 192)
     assert run(walk, "-o", str(gif)).returncode == 0
     g = iio.imread(gif, index=None)
-    assert g.shape[1:3] == (360, 640) and g.shape[0] == int(np.floor(duration * 25 + 1e-9)) + 1
+    assert g.shape[1:3] == (360, 640) and g.shape[0] == frame_count(duration, 25)
 
 
 def test_component_grid_from_a_model_and_a_project(gl_ctx, walk, tmp_path):
@@ -75,19 +76,12 @@ def test_bad_input_is_one_line(gl_ctx, walk, tmp_path, args, message):
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
 
 
-def test_unwritable_output(gl_ctx, walk, tmp_path):
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o500)
-    try:
-        r = run(walk, "-o", str(locked / "x.png"))
-        if os.geteuid() == 0:
-            # root writes anyway: the output must then be complete and valid
-            assert r.returncode == 0
-        else:
-            assert r.returncode == 1 and "not writable" in r.stderr
-    finally:
-        locked.chmod(0o700)
+def test_unwritable_output(gl_ctx, walk):
+    """A folder where no one can make a file, root included (CI runs as root): one line, nothing rendered."""
+    require(Path("/proc").is_dir(), "no /proc: a folder closed to root too is Linux's")
+    r = run(walk, "-o", "/proc/x.png")
+    assert r.returncode == 1 and "/proc is not writable" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
 
 
 def test_output_never_overwrites_an_input(gl_ctx, walk):

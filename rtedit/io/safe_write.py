@@ -23,9 +23,19 @@ def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple 
         raise OutputPathError(f"{path}: file exists; use --force to overwrite it")
     if not out.parent.is_dir():
         raise OutputPathError(f"{path}: folder {out.parent} does not exist")
-    if not os.access(out.parent, os.W_OK):
+    if not _can_make_a_file_in(out.parent):
         raise OutputPathError(f"{path}: folder {out.parent} is not writable")
     return out
+
+
+def _can_make_a_file_in(folder: Path) -> bool:
+    """Whether a file can be made in ``folder``, tried rather than asked: ``os.access`` says
+    yes to root everywhere, also where nobody can make one (``/proc``, ``/sys``)."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
 
 
 class PendingFile:
