@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.decompose.style_scores import auto_components, spread_ratios, style_scores
+from rtedit.motion.dtw import warping_path
 
 SKELETON_REGIONS = {
     "legs": ("HipJoint", "UpLeg", "Leg", "Foot", "ToeBase"),
@@ -97,15 +98,13 @@ def d_emotion(model, pairs: list[tuple[int, int]]) -> np.ndarray:
     -------
     ndarray of shape (k,)
     """
-    from dtaidistance import dtw_ndim
     u = model.sources_
     total = np.zeros(model.n_components_)
     count = 0
     for a, b in pairs:
         (a0, a1), (b0, b1) = model.data_.frame_ranges[a], model.data_.frame_ranges[b]
-        ua, ub = np.ascontiguousarray(u[a0:a1]), np.ascontiguousarray(u[b0:b1])
-        band = max(abs(ua.shape[0] - ub.shape[0]), int(0.1 * max(ua.shape[0], ub.shape[0]))) + 1
-        path = np.array(dtw_ndim.warping_path(ua, ub, window=band, use_c=True))
+        ua, ub = u[a0:a1], u[b0:b1]
+        path = warping_path(ua, ub)
         total += np.sum((ua[path[:, 0]] - ub[path[:, 1]]) ** 2, axis=0)
         count += path.shape[0]
     return np.sqrt(total / max(count, 1))

@@ -7,7 +7,7 @@ markers / particles) so any row can be turned back into a motion.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -80,7 +80,7 @@ class FeatureData:
         if x.shape[0] != ref.n_frames:
             raise MotionError(f"{x.shape[0]} frames to decode against a reference of {ref.n_frames}")
         if self.representation == "markers":
-            return PointMotion(x.reshape(x.shape[0], -1, 3), ref.fps, ref.names, ref.regions, ref.units, ref.kind)
+            return replace(ref, positions=x.reshape(x.shape[0], -1, 3))
         return representations.get(self.representation).decode(x, ref)
 
     def positions(self, x: np.ndarray) -> np.ndarray:
@@ -118,6 +118,6 @@ def features(data, representation: str = "points") -> FeatureData:
         return FeatureData(rep.encode(data), rep.name, data)
     if isinstance(data, PointMotion):
         pos = fill_gaps(data.positions)
-        filled = PointMotion(pos, data.fps, data.names, data.regions, data.units, data.kind)
+        filled = replace(data, positions=pos)
         return FeatureData(pos.reshape(pos.shape[0], -1), "markers", filled)
     return FeatureData(np.asarray(data, dtype=np.float64), "raw")

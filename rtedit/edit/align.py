@@ -11,6 +11,7 @@ import numpy as np
 
 from rtedit.errors import MotionError
 from rtedit.motion.channels import channel_values
+from rtedit.motion.dtw import warping_path
 from rtedit.motion.motion import Motion
 
 DEFAULT_DOF = "LeftUpLeg:Xrotation"
@@ -52,8 +53,7 @@ def warp(a: np.ndarray, b: np.ndarray, band: int | None = None) -> tuple[np.ndar
     a : ndarray of shape (n_a,)
     b : ndarray of shape (n_b,)
     band : int, optional
-        Sakoe-Chiba window half-width in frames; default
-        ``max(|n_a - n_b|, 10 % of the longer) + 1``.
+        Sakoe-Chiba window half-width in frames (:func:`rtedit.motion.dtw.band`).
 
     Returns
     -------
@@ -62,13 +62,9 @@ def warp(a: np.ndarray, b: np.ndarray, band: int | None = None) -> tuple[np.ndar
     a_at_b : ndarray of shape (n_b,)
         For each frame of ``b``, the matching frame of ``a``.
     """
-    from dtaidistance import dtw
     a = _znorm(np.asarray(a, dtype=np.float64))
     b = _znorm(np.asarray(b, dtype=np.float64))
-    if band is None:
-        band = max(abs(a.size - b.size), int(0.1 * max(a.size, b.size))) + 1
-    band = max(int(band), abs(a.size - b.size) + 1)
-    path = np.array(dtw.warping_path(a, b, window=band, use_c=True))
+    path = warping_path(a, b, band)
     b_at_a = np.bincount(path[:, 0], weights=path[:, 1], minlength=a.size) / np.bincount(path[:, 0], minlength=a.size)
     a_at_b = np.bincount(path[:, 1], weights=path[:, 0], minlength=b.size) / np.bincount(path[:, 1], minlength=b.size)
     return b_at_a, a_at_b

@@ -106,8 +106,23 @@ class Edit:
         return int(round(getattr(self, "fade", 0.0) * ctx.fps))
 
 
+class _Ranged(Edit):
+    """An edit of one shown component's members, weighted by the range window."""
+
+    def apply(self, u, extra, groups, ctx):
+        w = window(u.shape[0], self.frames, self._fade(ctx))
+        u = u.copy()
+        for i, weight in groups.of(self.component):
+            u[:, i] = self._change(u[:, i], weight, w)
+        return u, extra, groups
+
+    def _change(self, column: np.ndarray, weight: float, w: np.ndarray) -> np.ndarray:
+        """The member's new sources; ``weight`` is its share in a merge, ``w`` the window."""
+        raise NotImplementedError
+
+
 @dataclass(frozen=True)
-class Scale(Edit):
+class Scale(_Ranged):
     """``u_i' = a u_i`` (5.1.1); ``a = 0`` zeroes the component."""
 
     component: int
@@ -116,16 +131,12 @@ class Scale(Edit):
     fade: float = 0.2
     op = "scale"
 
-    def apply(self, u, extra, groups, ctx):
-        w = window(u.shape[0], self.frames, self._fade(ctx))
-        u = u.copy()
-        for i, _ in groups.of(self.component):
-            u[:, i] *= 1.0 + (self.factor - 1.0) * w
-        return u, extra, groups
+    def _change(self, column, weight, w):
+        return column * (1.0 + (self.factor - 1.0) * w)
 
 
 @dataclass(frozen=True)
-class Translate(Edit):
+class Translate(_Ranged):
     """``u_i' = u_i + c`` (5.1.3), ``c`` in units of the component's standard deviation."""
 
     component: int
@@ -134,12 +145,8 @@ class Translate(Edit):
     fade: float = 0.2
     op = "translate"
 
-    def apply(self, u, extra, groups, ctx):
-        w = window(u.shape[0], self.frames, self._fade(ctx))
-        u = u.copy()
-        for i, weight in groups.of(self.component):
-            u[:, i] += self.amount * weight * w
-        return u, extra, groups
+    def _change(self, column, weight, w):
+        return column + self.amount * weight * w
 
 
 @dataclass(frozen=True)

@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from rtedit.edit.postprocess import PostOptions, finish, to_file_frame
 from rtedit.motion import representations
 from rtedit.motion.kinematics import positions
-from rtedit.motion.point_motion import PointMotion
 
-EDIT_POST = PostOptions(filter=False, bone_lengths=True, foot_ik=False)
-
-
-def clip_result(model, x: np.ndarray, clip: int = 0, post: PostOptions = EDIT_POST):
+def clip_result(model, x: np.ndarray, clip: int, post: PostOptions):
     """The edited rows of one joined clip as a Motion (file frame) or PointMotion.
 
     Parameters
@@ -25,7 +23,7 @@ def clip_result(model, x: np.ndarray, clip: int = 0, post: PostOptions = EDIT_PO
     rows = x[start:stop]
     if fd.representation == "markers":
         ref = fd.reference
-        return PointMotion(rows.reshape(rows.shape[0], -1, 3), ref.fps, ref.names, ref.regions, ref.units, ref.kind)
+        return replace(ref, positions=rows.reshape(rows.shape[0], -1, 3))
     if fd.representation == "raw":
         return rows
     prepared = fd.clips[clip]

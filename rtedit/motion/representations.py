@@ -89,8 +89,26 @@ def _rotating(skeleton) -> list[int]:
     return [j for j in range(skeleton.n_joints) if skeleton.rotation_order(j)]
 
 
-class Quaternions(Representation):
+class _JointRotations(Representation):
+    """A fixed number of values per rotating joint; subclasses set ``width`` and ``to_quaternions``."""
+
+    width = 0
+
+    def to_quaternions(self, values: np.ndarray) -> np.ndarray:
+        """``(..., width)`` values to unit quaternions ``(..., 4)``."""
+        raise NotImplementedError
+
+    def decode(self, x: np.ndarray, reference: Motion) -> Motion:
+        joints = _rotating(reference.skeleton)
+        x = self._check(x, reference, self.width * len(joints))
+        rot = reference.rotations.copy()
+        rot[:, joints] = self.to_quaternions(x.reshape(reference.n_frames, len(joints), self.width))
+        return reference.replace(rotations=rot)
+
+
+class Quaternions(_JointRotations):
     name = "quaternions"
+    width = 4
 
     def encode(self, motion: Motion, sign_reference: np.ndarray | None = None) -> np.ndarray:
         joints = _rotating(motion.skeleton)
@@ -102,12 +120,8 @@ class Quaternions(Representation):
         reference = quat.canonical(motions[0].rotations[0, joints])
         return [self.encode(m, reference) for m in motions]
 
-    def decode(self, x: np.ndarray, reference: Motion) -> Motion:
-        joints = _rotating(reference.skeleton)
-        x = self._check(x, reference, 4 * len(joints))
-        rot = reference.rotations.copy()
-        rot[:, joints] = quat.normalize(x.reshape(reference.n_frames, len(joints), 4))
-        return reference.replace(rotations=rot)
+    def to_quaternions(self, values: np.ndarray) -> np.ndarray:
+        return quat.normalize(values)
 
     def labels(self, skeleton) -> list[str]:
         return [f"{skeleton.names[j]}.{a}" for j in _rotating(skeleton) for a in "wxyz"]
@@ -145,8 +159,9 @@ class Euler(Representation):
                 for c in skeleton.channels[j] if c.endswith("rotation")]
 
 
-class ExpMap(Representation):
+class ExpMap(_JointRotations):
     name = "expmap"
+    width = 3
 
     def encode(self, motion: Motion) -> np.ndarray:
         joints = _rotating(motion.skeleton)
@@ -156,12 +171,8 @@ class ExpMap(Representation):
         r = _continuous_rotvec(r)
         return r.reshape(motion.n_frames, -1)
 
-    def decode(self, x: np.ndarray, reference: Motion) -> Motion:
-        joints = _rotating(reference.skeleton)
-        x = self._check(x, reference, 3 * len(joints))
-        rot = reference.rotations.copy()
-        rot[:, joints] = quat.exp(x.reshape(reference.n_frames, len(joints), 3))
-        return reference.replace(rotations=rot)
+    def to_quaternions(self, values: np.ndarray) -> np.ndarray:
+        return quat.exp(values)
 
     def labels(self, skeleton) -> list[str]:
         return [f"{skeleton.names[j]}.r{a}" for j in _rotating(skeleton) for a in "xyz"]
