@@ -588,7 +588,6 @@ class EditorApp:
     def _merge_controls(self) -> None:
         """Tick shown components, optionally give their weights, merge them into one (5.1.2)."""
         from imgui_bundle import imgui
-        s = self.session
         groups = self.scenes.groups.components if self.scenes and self.scenes.groups else []
         imgui.text("merge")
         for shown, members in enumerate(groups):

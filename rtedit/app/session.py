@@ -370,6 +370,7 @@ class Session:
         self.redo_stack.append(self.state)
         self.state = self.undo_stack.pop()
         self._sync()
+        self._autosave()
         return True
 
     def redo(self) -> bool:
@@ -378,6 +379,7 @@ class Session:
         self.undo_stack.append(self.state)
         self.state = self.redo_stack.pop()
         self._sync()
+        self._autosave()
         return True
 
     def set_weight(self, i: int, value: float) -> None:
