@@ -712,8 +712,6 @@ class EditorApp:
 
     def guarded(self, where: str, fn):
         """``fn`` for a GUI callback: an error is shown in the Errors panel, never closes the editor."""
-        import traceback
-
         def call():
             try:
                 fn()
@@ -721,7 +719,6 @@ class EditorApp:
                 message = f"{where}: {type(e).__name__}: {e}" if not isinstance(e, RteditError) else str(e)
                 if not self.session.errors or self.session.errors[-1] != message:
                     self.session.report(message)
-                    self.last_traceback = traceback.format_exc()
         return call
 
     def _guard(self, fn) -> None:

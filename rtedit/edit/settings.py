@@ -191,18 +191,6 @@ class Settings:
         if not isinstance(self.output_clip, int) or self.output_clip < 0:
             raise SettingsError(f"output_clip must be a whole number >= 0, not {self.output_clip!r}")
 
-    def name_of(self, component: int) -> str:
-        """The user's name for a 0-based component, or ``""``."""
-        return dict(self.component_names).get(component, "")
-
-    def with_name(self, component: int, name: str) -> "Settings":
-        """A copy with ``component`` named ``name`` (an empty name removes it)."""
-        names = dict(self.component_names)
-        names.pop(component, None)
-        if name:
-            names[component] = name
-        return replace(self, component_names=tuple(sorted(names.items())))
-
 
 def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)

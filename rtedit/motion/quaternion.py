@@ -3,8 +3,8 @@
 Glossary (used throughout ``rtedit.motion``):
 
 - Quaternions are unit quaternions stored scalar-first, ``(w, x, y, z)``,
-  in arrays of shape ``(..., 4)``. scipy's ``Rotation`` is scalar-last; we
-  convert only in :func:`from_scipy` / :func:`to_scipy`.
+  in arrays of shape ``(..., 4)`` (scipy's ``Rotation`` is scalar-last: roll
+  the last axis at that boundary).
 - Rotations act on column vectors: ``rotate(q, v)`` is ``R(q) @ v``, and
   ``mul(a, b)`` is the rotation ``R(a) @ R(b)`` (``b`` applied first).
 - Euler orders are strings of axis letters in the order the BVH file lists
@@ -86,16 +86,6 @@ def from_matrix(m: np.ndarray) -> np.ndarray:
     pivot = np.argmax(np.stack([trace, m00, m11, m22], -1), axis=-1)
     q = np.take_along_axis(cand, pivot[..., None, None], axis=-2)[..., 0, :]
     return canonical(normalize(q))
-
-
-def from_scipy(xyzw: np.ndarray) -> np.ndarray:
-    """Convert scipy's scalar-last quaternions to ours (scalar-first)."""
-    return np.roll(np.asarray(xyzw), 1, axis=-1)
-
-
-def to_scipy(q: np.ndarray) -> np.ndarray:
-    """Convert our scalar-first quaternions to scipy's scalar-last."""
-    return np.roll(np.asarray(q), -1, axis=-1)
 
 
 def from_euler(angles_deg: np.ndarray, order: str) -> np.ndarray:
