@@ -1,4 +1,4 @@
-"""An orbit camera (orbit, pan, zoom, follow) that frames whatever it is given.
+"""An orbit camera (yaw, pitch, distance; zoom, follow) that frames whatever it is given.
 
 World space is Y-up; Z-up data are turned by the ``world`` matrix of their
 layer. Angles in degrees.
@@ -65,21 +65,10 @@ class Camera:
         ndc = clip[..., :3] / clip[..., 3:4]
         return np.stack([(ndc[..., 0] + 1) * 0.5 * width, (1 - ndc[..., 1]) * 0.5 * height], axis=-1)
 
-    def orbit(self, d_yaw: float, d_pitch: float) -> "Camera":
-        return replace(self, yaw=self.yaw + d_yaw, pitch=float(np.clip(self.pitch + d_pitch, -85, 85)))
-
-    def zoom(self, factor: float) -> "Camera":
+    def zoom(self, factor: float) -> Camera:
         return replace(self, distance=max(self.distance * factor, 1e-6))
 
-    def pan(self, dx: float, dy: float) -> "Camera":
-        """Move the target in the view plane by fractions of the distance."""
-        y = np.radians(self.yaw)
-        right = np.array([np.cos(y), 0.0, -np.sin(y)])
-        up = np.array([0.0, 1.0, 0.0])
-        t = np.asarray(self.target) + (right * dx + up * dy) * self.distance
-        return replace(self, target=tuple(t))
-
-    def follow(self, point: np.ndarray) -> "Camera":
+    def follow(self, point: np.ndarray) -> Camera:
         """Keep the target's height, move it horizontally onto ``point``."""
         return replace(self, target=(float(point[0]), self.target[1], float(point[2])))
 

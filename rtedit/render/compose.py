@@ -130,7 +130,7 @@ class FrameRenderer:
 
     def draw(self, views: list[View], time_s: float) -> None:
         """Draw every view at ``time_s`` seconds into the target."""
-        w, h = self.size
+        h = self.size[1]
         scenes = []
         for view in views:
             if not view.tracks:
@@ -198,7 +198,7 @@ def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
     except TypeError:  # Pillow without FreeType
         font = ImageFont.load_default()
     for view in views:
-        x, y, vw, vh = view.viewport
+        x, y = view.viewport[:2]
         if view.title:
             draw.text((x + 8, y + 6), view.title, fill=(225, 228, 235), font=font)
         labelled = [tr for tr in view.tracks if tr.layer.label]

@@ -51,7 +51,6 @@ class Reconstruction:
 
     def __init__(self, ctx, mean: np.ndarray, mixing: np.ndarray | None = None, *, per_frame: bool = False):
         mean = np.asarray(mean, dtype=np.float64)
-        self.ctx = ctx
         self.n_points = mean.shape[0]
         self.k = 0 if mixing is None else mixing.shape[2]
         if self.k > MAX_COEFFS:
@@ -95,17 +94,6 @@ class Reconstruction:
         _set(program, names, "root_offset", tuple(float(v) for v in self.root))
         if "world" in names:
             program["world"].write(self.world)
-
-    def cpu_positions(self, coeffs: np.ndarray | None = None, root=None, frame=None) -> np.ndarray:
-        """The same reconstruction in numpy (for checks and camera fitting), shape (n_points, 3)."""
-        basis = np.frombuffer(self.basis.read(), dtype="f4").reshape(self.k + 1, self.n_points, 4)[..., :3]
-        c = self.coeffs[: self.k] if coeffs is None else np.asarray(coeffs)
-        p = basis[0].astype(np.float64) + np.tensordot(c, basis[1:].astype(np.float64), axes=(0, 0))
-        if frame is not None:
-            p = p + frame
-        p = p + (self.root if root is None else root)
-        h = np.concatenate([p, np.ones((p.shape[0], 1))], axis=1) @ self.world.astype(np.float64)
-        return h[:, :3]
 
     def release(self) -> None:
         self.basis.release()

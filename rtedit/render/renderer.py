@@ -25,7 +25,23 @@ SPLAT_ABOVE = 20_000  # points; larger clouds are splatted by a compute shader
 
 @dataclass
 class Scene:
-    """Layers seen through one camera, with an optional ground grid."""
+    """Layers seen through one camera, with an optional ground grid.
+
+    Attributes
+    ----------
+    layers : list of SkeletonLayer, PointCloudLayer or MeshLayer
+    camera : Camera
+    ground : bool
+        Draw the ground grid and the characters' shadows on it.
+    ground_height : float
+        The ground's Y, in world units.
+    grid_step : float
+        Grid line spacing, in world units.
+    background : (r, g, b)
+        The clear colour, 0 to 1.
+    extent : float
+        The ground's half size around the camera target, in world units.
+    """
 
     layers: list
     camera: Camera
@@ -33,8 +49,6 @@ class Scene:
     ground_height: float = 0.0
     grid_step: float = 1.0
     background: tuple = BACKGROUND
-    shadows: bool = True
-    ground_center: tuple | None = None
     extent: float = 10.0
 
 
@@ -146,7 +160,6 @@ class Renderer:
         ctx.enable(self.moderngl.DEPTH_TEST)
         if scene.ground:
             self._ground(scene, vp)
-        if scene.shadows and scene.ground:
             for layer in scene.layers:
                 if isinstance(layer, SkeletonLayer):
                     self._shadows(layer, scene, vp)
@@ -161,10 +174,9 @@ class Renderer:
 
     def _ground(self, scene: Scene, vp: bytes) -> None:
         prog = self.shaders.program("ground.vert", "ground.frag")
-        center = scene.ground_center if scene.ground_center is not None else (
-            scene.camera.target[0], scene.ground_height, scene.camera.target[2])
+        target = scene.camera.target
         prog["view_projection"].write(vp)
-        prog["ground_center"].value = (float(center[0]), float(scene.ground_height), float(center[2]))
+        prog["ground_center"].value = (float(target[0]), float(scene.ground_height), float(target[2]))
         prog["ground_size"].value = float(scene.extent)
         prog["grid_step"].value = float(scene.grid_step)
         prog["ground_color"].value = (0.20, 0.215, 0.24)

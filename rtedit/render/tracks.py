@@ -52,18 +52,16 @@ def skeleton_topology(skeleton):
         while p >= 0 and int(p) not in index:
             p = skeleton.parents[p]
         parents.append(index.get(int(p), -1))
-    sides = []
-    for j in joints:
-        name = skeleton.names[j]
-        low = name.lower()
-        if low.startswith("left") or (name[:1] == "L" and name[1:2].isupper()) or low.startswith("l_"):
-            sides.append(1)
-        elif low.startswith("right") or (name[:1] == "R" and name[1:2].isupper()) or low.startswith("r_"):
-            sides.append(-1)
-        else:
-            sides.append(0)
-    head = next((k for k, j in enumerate(joints) if skeleton.names[j].lower() == "head"), None)
+    names = [skeleton.names[j] for j in joints]
+    sides = [1 if _on_side(n, "left") else -1 if _on_side(n, "right") else 0 for n in names]
+    head = next((k for k, n in enumerate(names) if n.lower() == "head"), None)
     return joints, np.array(parents), np.array(sides), head
+
+
+def _on_side(name: str, side: str) -> bool:
+    """Whether a joint name is on ``side`` ("left" or "right"): ``LeftArm``, ``LArm``, ``l_arm``."""
+    initial = side[0].upper()
+    return name.lower().startswith((side, side[0] + "_")) or (name[:1] == initial and name[1:2].isupper())
 
 
 class Track:
@@ -201,7 +199,7 @@ class ModelTrack(Track):
         if fd.representation == "points":
             ref = fd.reference
             self.root = ref.root_positions[rows] * np.array([1.0, 0.0, 1.0])
-            joints, parents, sides, head = skeleton_topology(ref.skeleton)
+            _, parents, sides, head = skeleton_topology(ref.skeleton)
             self.layer = SkeletonLayer(recon, parents, sides, height(ref.skeleton),
                                        PALETTE["component"] if color is None else np.asarray(color), head, label)
         else:
