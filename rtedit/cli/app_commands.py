@@ -59,8 +59,6 @@ def run_demo(args) -> int:
 
 def render_demo_video(session, path: str, *, force: bool = False) -> None:
     """The demo's three characters (walk, sneak, sneaky walk) to a video, headless."""
-    import numpy as np
-
     from rtedit.io.safe_write import check_output
     from rtedit.render import encode
     from rtedit.render.compose import FrameRenderer
