@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
+from rtedit.decompose import MotionICA
+from rtedit.decompose.prepare import join
 from rtedit.motion import quaternion as quat
 from rtedit.motion.kinematics import bone_lengths, height, knee_flexion, positions, trunk_lean
 from rtedit.synth import generate
@@ -76,3 +80,16 @@ def test_deterministic_for_a_seed():
     a, b, c = generate("walk", seed=3), generate("walk", seed=3), generate("walk", seed=4)
     np.testing.assert_array_equal(a.rotations, b.rotations)
     assert a.n_frames != c.n_frames or not np.allclose(a.rotations, c.rotations)
+
+
+@pytest.mark.parametrize("order", [("walk", "sneak"), ("sneak", "walk")])
+def test_demo_decomposition_converges_without_a_retry(order):
+    # As ``rtedit demo`` builds it (cli.app_commands.demo_session, the Session's settings): three cycles
+    # of seed 0 joined, five components of the points, FastICA seed 0, its default tol 1e-4 and 200 iterations.
+    fd = join([generate(style, cycles=3, seed=0) for style in order], representation="points", names=order)
+    model = MotionICA(5, representation="points", random_state=0)
+    assert (model.tol, model.max_iter) == (1e-4, 200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.fit(fd)
+    assert model.converged_ and model.retries_ == [] and model.n_iter_ < 200

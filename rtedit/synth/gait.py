@@ -2,8 +2,9 @@
 
 The gait is built the way a viewer judges it: each foot is planted on the
 ground for the stance part of its cycle and swept forward on a minimum-jerk
-curve during swing; the pelvis moves at constant speed, at the highest
-height both stance legs can reach minus the style's crouch, with a bob;
+curve during swing, highest early in the swing; the pelvis moves at constant
+speed, at the highest height both stance legs can reach minus the style's
+crouch, with a bob;
 legs are solved by two-bone IK (knees forward), so planted feet do not
 slide and bone lengths never change. Trunk lean, arm swing and elbow bend
 come from the style's parameters. A clip holds whole cycles, so it loops.
@@ -95,6 +96,34 @@ def _min_jerk(s: np.ndarray) -> np.ndarray:
     return s ** 3 * (10 - 15 * s + 6 * s ** 2)
 
 
+def _swing_lift(s: np.ndarray) -> np.ndarray:
+    """Height of the swing foot over its swing, as a share of the style's ``foot_lift``.
+
+    After toe-off the knee flexes and the foot rises fast to its highest
+    point, 30 % into the swing; the leg then extends and the foot skims
+    low towards heel strike, still clear of the ground while it moves (a
+    bump a tenth as high that vanishes only at landing). A bump centred
+    in the swing, as ``sin(pi s) ** 2``, makes the feet's height difference
+    a near sinusoid a quarter cycle from their fore-aft difference: a sine
+    and cosine pair, a circle once whitened, which no ICA can separate
+    (FastICA on the joined walk and sneak then did not converge).
+
+    Parameters
+    ----------
+    s : ndarray of shape (n_frames,)
+        Share of the swing done, in [0, 1].
+
+    Returns
+    -------
+    ndarray of shape (n_frames,)
+        0 at lift-off and landing, about 1 at the peak.
+    """
+    rise, fall = 3.0, 7.0
+    peak = rise / (rise + fall)
+    bump = (s / peak) ** rise * ((1 - s) / (1 - peak)) ** fall
+    return 0.9 * bump + 0.1 * 16.0 * s ** 2 * (1 - s) ** 2
+
+
 def _foot_track(t: np.ndarray, period: float, speed: float, p: GaitParams, offset: float, side: float):
     """Ankle position, foot pitch (radians, toes up) and stance mask of one foot.
 
@@ -111,7 +140,7 @@ def _foot_track(t: np.ndarray, period: float, speed: float, p: GaitParams, offse
     land = speed * (c + p.duty / 2 - offset) * period  # z of the foot in this cycle's stance
     s = np.clip((phase - p.duty) / (1 - p.duty), 0.0, 1.0)
     z = land + np.where(stance, 0.0, p.stride * _min_jerk(s))
-    lift = np.where(stance, 0.0, np.sin(np.pi * s) ** 2)
+    lift = np.where(stance, 0.0, _swing_lift(s))
     pos = np.stack([np.full_like(t, side * HIP_HALF_WIDTH * 0.9), ANKLE_HEIGHT + p.foot_lift * lift, z], axis=1)
     return pos, np.radians(12.0) * lift, stance
 
