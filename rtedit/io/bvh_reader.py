@@ -20,11 +20,16 @@ import numpy as np
 
 from rtedit.errors import BVHParseError
 from rtedit.motion.channels import motion_from_channels
+from rtedit.motion.kinematics import positions
 from rtedit.motion.motion import Motion
 from rtedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skeleton
 
 _CHANNEL_NAMES = {c.lower(): c for c in POSITION_CHANNELS + ROTATION_CHANNELS}
 _TOKEN = re.compile(r"\S+")
+MAX_JOINTS = 10_000                 # joints and End Sites; a real skeleton has well under 1,000
+FPS_RANGE = (1e-3, 1e5)             # frame rates rtedit reads (a frame every 1000 s to 100,000 a second)
+CHARS_PER_CHANNEL = 64              # a motion line longer than this per channel cannot hold its numbers
+MAX_POSITION = 1e12                 # file units; beyond this, variances and distances overflow downstream
 
 
 @dataclass(frozen=True)
@@ -40,12 +45,15 @@ class BVHFile:
         Seconds per frame as written.
     frame_time_text : str
         The frame time exactly as written, so a rewrite keeps it.
+    first_motion_line : int
+        1-based line number of frame 0 (for messages about a frame).
     """
 
     skeleton: Skeleton
     channel_values: np.ndarray
     frame_time: float
     frame_time_text: str
+    first_motion_line: int = 1
 
 
 class _Tokens:
@@ -125,17 +133,21 @@ def _parse_hierarchy(tokens: _Tokens):
     tokens.expect("HIERARCHY")
     tokens.expect("ROOT")
     stack: list[tuple[int, bool]] = []  # (joint index, is end site)
+    taken: set[str] = set()
 
     def joint_body(name_tok, parent: int, end_site: bool):
         name = name_tok[0]
-        if not end_site and name in names:
+        if len(names) >= MAX_JOINTS:
+            tokens.fail(f"more than {MAX_JOINTS} joints: not a skeleton rtedit can edit", name_tok)
+        if not end_site and name in taken:
             tokens.fail(f"joint name {name!r} appears twice", name_tok)
         if end_site:
             base = f"{names[parent]}_End"
             name, k = base, 2
-            while name in names:
+            while name in taken:
                 name, k = f"{base}{k}", k + 1
         index = len(names)
+        taken.add(name)
         names.append(name)
         parents.append(parent)
         end_sites.append(end_site)
@@ -245,7 +257,9 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
     """
     if not text.strip():
         raise BVHParseError("empty file, expected 'HIERARCHY'", path, 1, 1)
-    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    if "\r" in text:
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    lines = text.split("\n")
     motion_line = next((i for i, ln in enumerate(lines) if ln.strip() == "MOTION"), None)
     head = lines if motion_line is None else lines[:motion_line]
     tokens = _Tokens(head, path)
@@ -259,7 +273,10 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
 
     header = _Tokens(lines[: motion_line + 3], path, start_line=motion_line + 1)
     header.expect("Frames:")
+    count_tok = header.peek()
     n_frames = header.integer("frame count")
+    if n_frames == 0:
+        header.fail("'Frames: 0': a motion needs at least one frame", count_tok)
     ft = header.peek()
     if ft[0] != "Frame":
         header.fail(f"expected 'Frame Time:', found {_shown(ft[0])}", ft)
@@ -269,6 +286,9 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
     frame_time = header.number("frame time")
     if frame_time <= 0:
         header.fail(f"frame time must be positive, found {ft_tok[0]!r}", ft_tok)
+    if not FPS_RANGE[0] <= 1.0 / frame_time <= FPS_RANGE[1]:
+        header.fail(f"frame time {ft_tok[0]} s is {1.0 / frame_time:.3g} frames per second; rtedit reads "
+                    f"{FPS_RANGE[0]:g} to {FPS_RANGE[1]:g}", ft_tok)
     extra = header.peek()
     if extra[0] != "<end of file>":
         header.fail(f"unexpected {extra[0]!r} after the frame time", extra)
@@ -282,13 +302,15 @@ def parse_bvh(text: str, path: str = "<string>") -> BVHFile:
         where = first + min(len(body), n_frames)
         raise BVHParseError(f"'Frames: {n_frames}' but the file has {len(body)} motion lines",
                             path, motion_line + 2 if len(body) < n_frames else where + 1, 1)
-    if n_frames == 0:
-        values = np.zeros((0, n_channels))
-    else:
-        values = _numbers(body, n_channels) if n_channels else np.zeros((n_frames, 0))
-        if values is None or (n_channels == 0 and any(b.strip() for b in body)):
-            _motion_error(lines, first, n_frames, n_channels, path)
-    return BVHFile(skeleton, values, frame_time, ft_tok[0])
+    longest = CHARS_PER_CHANNEL * n_channels + CHARS_PER_CHANNEL
+    for i, line in enumerate(body):
+        if len(line) > longest:
+            raise BVHParseError(f"motion line of {len(line)} characters: {n_channels} channel values cannot be "
+                                f"that long", path, first + i + 1, longest + 1)
+    values = _numbers(body, n_channels) if n_channels else np.zeros((n_frames, 0))
+    if values is None or (n_channels == 0 and any(b.strip() for b in body)):
+        _motion_error(lines, first, n_frames, n_channels, path)
+    return BVHFile(skeleton, values, frame_time, ft_tok[0], first + 1)
 
 
 def _fps_from_frame_time(frame_time: float) -> float:
@@ -306,11 +328,28 @@ def read_bvh_file(path: str | os.PathLike) -> BVHFile:
             data = f.read()
     except OSError as e:
         raise BVHParseError(f"cannot read file: {e.strerror}", path) from None
-    return parse_bvh(_decode(data, path), path)
+    text = _decode(data, path)
+    del data
+    return parse_bvh(text, path)
 
 
 def read_bvh(path: str | os.PathLike) -> Motion:
-    """Read a BVH file into a :class:`Motion`."""
+    """Read a BVH file into a :class:`Motion` whose forward kinematics are finite."""
     bvh = read_bvh_file(path)
-    return motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time),
-                                bvh.frame_time_text)
+    motion = motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time),
+                                  bvh.frame_time_text)
+    _check_finite(motion, bvh, path)
+    return motion
+
+
+def _check_finite(motion: Motion, bvh: BVHFile, path: str) -> None:
+    """Offsets and position channels that put a joint absurdly far away (or at infinity) are an error."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        p = positions(motion)
+        bad = ~(np.abs(p) <= MAX_POSITION).all(axis=-1)
+    if not bad.any():
+        return
+    frame, joint = (int(i[0]) for i in np.nonzero(bad))
+    raise BVHParseError(f"joint {motion.skeleton.names[joint]!r} is {np.max(np.abs(p[frame, joint])):.3g} units "
+                        f"from the origin in frame {frame} (OFFSET or position values too large; rtedit reads "
+                        f"positions up to {MAX_POSITION:g})", path, bvh.first_motion_line + frame, 1)
