@@ -39,7 +39,7 @@ def main() -> None:
     import numpy as np
     from imgui_bundle import hello_imgui
 
-    from rtedit.app.editor import run
+    from rtedit.app.runner import run
     from rtedit.cli.app_commands import demo_session
     results = {}
 
@@ -53,15 +53,15 @@ def main() -> None:
             hello_imgui.get_runner_params().docking_params.dockable_window_of_name(name).focus_window_at_next_frame = True
         app.probe["enabled"] = False  # read-backs only for the latency part below
         ctx.yield_(30)
-        app.draw_views = False
+        app.ui.draw_views = False
         results["baseline"] = measure(ctx, app)
-        app.draw_views = True
+        app.ui.draw_views = True
         ctx.yield_(10)
         results["playing"] = measure(ctx, app)
         # Latency: pixels read back on the GUI thread every frame from here on.
         app.probe["enabled"] = True
         s = app.session
-        s.playback.playing = False
+        app.ui.playback.playing = False
         ctx.yield_(5)
         delays = []
         for trial, value in enumerate((0.0, 1.0, 0.0, 1.0, 0.0)):

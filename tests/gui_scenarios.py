@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import hello_imgui, imgui
 
-from rtedit.app.editor import run
+from rtedit.app.runner import run
 from rtedit.app.session import Session
 from rtedit.cli.app_commands import demo_session
 from rtedit.io.bvh_writer import write_bvh
@@ -39,8 +39,8 @@ def show(ctx, window: str) -> None:
 
 
 def settle(ctx, app):
-    app.session.playback.playing = False
-    app.session.playback.time = 0.4
+    app.ui.playback.playing = False
+    app.ui.playback.time = 0.4
     wait_processed(ctx, app)
     ctx.yield_(3)
 
@@ -68,8 +68,8 @@ def scenario_weight(ctx, app, out):
     sk = s.results.model.data_.reference.skeleton
     out["gpu_cpu_error"] = float(np.abs(gpu - cpu).max() / height(sk))
     # The CPU path computed here, independently of the track: E{x} + P A (w u' + o) + residual + root.
-    preview = app.scenes.preview
-    t = min(s.playback.time * preview.fps, preview.n_frames - 1)
+    preview = app.views.scenes.preview
+    t = min(app.ui.playback.time * preview.fps, preview.n_frames - 1)
     w = np.array(s.state.weights)
     i = int(round(t))
     model = s.results.model
@@ -144,15 +144,15 @@ def scenario_reopen(ctx, app, out):
 
 def scenario_demo(ctx, app, out):
     s = app.session
-    t0 = s.playback.time
+    t0 = app.ui.playback.time
     for _ in range(30):
         ctx.yield_(1)
-    out["playing"] = s.playback.playing
-    out["advanced"] = s.playback.time > t0
-    out["characters"] = len(app.scenes.main_views((64, 64))[0].tracks)
+    out["playing"] = app.ui.playback.playing
+    out["advanced"] = app.ui.playback.time > t0
+    out["characters"] = len(app.views.scenes.main_views((64, 64))[0].tracks)
     out["transfer"] = s.state.transfer is not None
     out["processed"] = s.processed_is_current
-    out["fps"] = app.fps()
+    out["fps"] = app.ui.fps()
 
 
 def scenario_drop(ctx, app, out):
@@ -211,11 +211,11 @@ def scenario_merge(ctx, app, out):
     wait_processed(ctx, app)
     ctx.yield_(3)
     out["records"] = [r.to_dict() for r in s.state.records]
-    out["titles"] = [v.title for v in app.scenes.grid]
+    out["titles"] = [v.title for v in app.views.scenes.grid]
     out["rotation_change"] = float(np.abs(s.results.processed.rotations - before).max())
     out["errors"] = list(s.errors)
     # The merged cell shows the motion of the sum of its members (Eq. 8).
-    merged = app.scenes.grid[0].tracks[0]
+    merged = app.views.scenes.grid[0].tracks[0]
     out["merged_mask"] = merged.mask.tolist()
 
 
@@ -308,7 +308,7 @@ def scenario_redecompose(ctx, app, out):
     ctx.item_input_value("**/components", 4)
     ctx.item_click("**/Re-decompose")
     ctx.yield_(3)
-    out["old_kept_while_working"] = s.working and s.results.model is old and app.scenes.grid != []
+    out["old_kept_while_working"] = s.working and s.results.model is old and app.views.scenes.grid != []
     hold.set()
     s.wait()
     wait_processed(ctx, app)
@@ -369,7 +369,7 @@ def scenario_video(ctx, app, out):
     ctx.item_click("**/Export")
     for _ in range(2000):
         ctx.yield_(1)
-        if app.video is None:
+        if app.ui.video is None:
             break
     out["exists"] = path.exists()
     out["errors"] = list(app.session.errors)
@@ -391,7 +391,7 @@ def scenario_crash(ctx, app, out):
 def scenario_recover(ctx, app, out):
     s = app.session
     ctx.yield_(5)
-    out["offered"] = app.recovery_offered
+    out["offered"] = app.ui.recovery_offered
     show(ctx, "Errors")
     ctx.item_click("**/Recover the unsaved project")
     wait_processed(ctx, app)

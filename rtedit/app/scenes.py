@@ -8,6 +8,8 @@ one small upload and shows on the next frame.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from rtedit.decompose.model_file import load_model
@@ -37,6 +39,7 @@ class EditorScenes:
         self.main_camera = None
         self._main_key = None
         self._main_view = None
+        self.shown_amount: float | None = None  # lambda the preview plays while it is animated
 
     # ----- rebuilding ------------------------------------------------------------------------
     def update(self, main_size, grid_size) -> None:
@@ -44,7 +47,7 @@ class EditorScenes:
         if s.version != self.version:
             self._rebuild_inputs()
             self.version = s.version
-        key = (s.state.records, s.state.transfer, s.state.settings.pure, id(s.results.model))
+        key = (s.state.records, s.state.transfer, s.state.settings.pure, id(s.results.model), self.shown_amount)
         if key != self.preview_key and s.results.model is not None:
             self._rebuild_preview()
             self.preview_key = key
@@ -74,7 +77,10 @@ class EditorScenes:
         edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
         if s.state.transfer is not None and len(model.data_.clips) >= 2 and s.state.transfer.timing == "base":
             from rtedit.edit.transfer import transferred
-            return transferred(model, s.state.transfer, edited, pure=s.state.settings.pure).sources
+            spec = s.state.transfer
+            if self.shown_amount is not None:
+                spec = replace(spec, amount=self.shown_amount)
+            return transferred(model, spec, edited, pure=s.state.settings.pure).sources
         return edited.sources[a0:a1]
 
     def _rebuild_preview(self) -> None:
@@ -143,7 +149,7 @@ class EditorScenes:
     # ----- what to draw ----------------------------------------------------------------------
     def result_track(self):
         """The processed result when it matches the current edits, else the live preview."""
-        if self.session.processed_is_current and self.processed is not None:
+        if self.session.processed_is_current and self.processed is not None and self.shown_amount is None:
             return self.processed
         return self.preview or self.processed
 

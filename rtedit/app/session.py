@@ -128,16 +128,6 @@ class EditState:
 
 
 @dataclass
-class Playback:
-    """Timeline state the interface keeps: seconds, playing, loop; speed and loop range are settings."""
-
-    time: float = 0.0
-    playing: bool = True
-    loop: bool = True
-    animate_amount: bool = False
-
-
-@dataclass
 class Results:
     """What the views draw, made on the worker thread and swapped in whole."""
 
@@ -157,11 +147,8 @@ class Session:
         self.undo_stack: list[EditState] = []
         self.redo_stack: list[EditState] = []
         self.results = Results()
-        self.playback = Playback()
         self.errors: list[str] = []
         self.messages: list[str] = []
-        self.selected: int | None = None
-        self.range: tuple[int, int] | None = None
         self.autosave = autosave
         self.version = 0            # bumps when results change: views rebuild
         self.busy = ""              # what the worker is doing, for a progress indicator
@@ -221,7 +208,6 @@ class Session:
     def _open(self, inputs: tuple, settings: Settings | None) -> None:
         if settings is None:  # a new clip keeps the decomposition settings, not the old clip's edits
             settings = Settings(decomposition=self.settings.decomposition, post=self.settings.post)
-        self.selected, self.range = None, None
         self.apply(EditState(inputs=inputs, settings=settings))
 
     def swap_inputs(self) -> None:
@@ -238,7 +224,6 @@ class Session:
             raise RteditError("swapping A and B needs two open motions")
         transfer = st.transfer and replace(st.transfer, components="auto", frames=None)
         prep = replace(st.settings.prepare, frames=tuple(reversed(st.settings.prepare.frames_for(2))))
-        self.selected, self.range = None, None
         self.apply(EditState(inputs=st.inputs[::-1], settings=replace(st.settings, transfer=transfer, prepare=prep,
                                                                       component_names=())))
 

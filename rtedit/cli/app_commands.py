@@ -34,11 +34,8 @@ def demo_session(seed: int = 0, cycles: int = 3):
     session.open_motions([generate("walk", cycles=cycles, seed=seed), generate("sneak", cycles=cycles, seed=seed)],
                          ["walk", "sneak"])
     session.wait()
-    suggested = session.suggested_components()
-    session.selected = suggested[0] if suggested else None
     session.apply(session.state.with_settings(transfer=TransferSpec()), record_undo=False)
     session.wait()
-    session.playback.playing = True
     return session
 
 
@@ -47,7 +44,7 @@ def run_demo(args) -> int:
         from rtedit.cli.commands import run_demo_files
         return run_demo_files(args)
     if args.headless is None and has_display():
-        from rtedit.app.editor import run
+        from rtedit.app.runner import run
         run(demo_session(args.seed, args.cycles))
         return 0
     out = args.headless or "rtedit-demo.mp4"
@@ -93,7 +90,7 @@ def add_view(sub) -> None:
 def run_view(args) -> int:
     if not has_display():
         raise RteditError("no display: the editor needs a window (use rtedit render to make images and video)")
-    from rtedit.app.editor import run
+    from rtedit.app.runner import run
     from rtedit.app.session import Session
     session = Session()
     if not session.open(args.files):

@@ -1,0 +1,189 @@
+"""What the panels do, apart from drawing: commands on the session and the interface state.
+
+Each function takes the session and the :class:`~rtedit.app.ui_state.UiState`;
+errors a user can cause become messages in the Errors panel, never an exception
+out of a panel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from rtedit.app.session import Session
+from rtedit.app.ui_state import UiState
+from rtedit.errors import RteditError
+
+DIALOG_TOOLS = ("zenity", "kdialog", "matedialog", "qarma")  # what portable_file_dialogs runs on Linux
+
+
+def guard(session: Session, fn) -> None:
+    """Run ``fn``; a user error is reported instead of raised."""
+    try:
+        fn()
+    except (RteditError, ValueError) as e:
+        session.report(str(e))
+
+
+def fps_of(session: Session) -> float:
+    if session.results.model is not None:
+        return session.results.model.data_.fps
+    return session.motions[0].fps if session.motions else 30.0
+
+
+def duration(session: Session) -> float:
+    """Seconds the base clip plays."""
+    if session.results.model is not None:
+        a0, a1 = session.results.model.data_.frame_ranges[0]
+        return (a1 - a0 - 1) / session.results.model.data_.fps
+    return session.motions[0].duration if session.motions else 0.0
+
+
+def loop_span(session: Session) -> tuple[float, float]:
+    """Seconds the playhead loops over: the settings' loop range, or the whole clip."""
+    loop, end = session.settings.playback.loop, duration(session)
+    if loop is None or session.results.model is None:
+        return 0.0, end
+    fps = fps_of(session)
+    return min(loop[0] / fps, end), min((loop[1] - 1) / fps, end)
+
+
+def step(session: Session, ui: UiState, frames: int) -> None:
+    ui.playback.playing = False
+    ui.playback.time = float(np.clip(ui.playback.time + frames / fps_of(session), 0, duration(session)))
+
+
+def advance(session: Session, ui: UiState, dt: float) -> None:
+    """Move the playhead by ``dt`` seconds of wall time (speed and loop range from the settings)."""
+    pb = ui.playback
+    end_all = duration(session)
+    if not pb.playing or end_all <= 0:
+        return
+    pb.time += dt * session.settings.playback.speed
+    start, end = loop_span(session)
+    if pb.time > end:
+        pb.time = start + (pb.time - start) % max(end - start, 1e-6) if pb.loop else end
+        pb.playing = pb.playing and pb.loop
+
+
+def selected_members(session: Session, ui: UiState) -> list[int]:
+    """Model components of the selected grid cell (several after a merge)."""
+    scenes = ui.views.scenes if ui.views is not None else None
+    groups = scenes.groups.components if scenes is not None and scenes.groups else []
+    return groups[ui.selected] if ui.selected is not None and ui.selected < len(groups) else []
+
+
+def slider_edit(session: Session, ui: UiState, changed: bool, **values) -> None:
+    """Live weights while a slider is dragged; one undo step when it is released."""
+    from imgui_bundle import imgui
+    if imgui.is_item_activated():
+        ui.slider_before = session.state
+    if changed:
+        if ui.slider_before is None:
+            ui.slider_before = session.state
+        session.set_live(**values)
+    if imgui.is_item_deactivated_after_edit() and ui.slider_before is not None:
+        session.commit(ui.slider_before)
+        ui.slider_before = None
+
+
+def merge(session: Session, ui: UiState) -> None:
+    """Merge the ticked shown components into one (5.1.2), with the typed weights if any."""
+    from rtedit.edit.operations import Merge
+    comps = tuple(sorted(ui.merge_ticked))
+    if len(comps) < 2:
+        raise RteditError("tick two or more components to merge")
+    text = ui.merge_weights.replace(",", " ").split()
+    try:
+        weights = tuple(float(w) for w in text) if text else None
+    except ValueError:
+        raise RteditError(f"merge weights must be numbers, one per ticked component, not {ui.merge_weights!r}")
+    record = Merge(comps, weights)
+    session.edited(replace(session.state, records=session.state.records + (record,)))  # refused here if bad
+    session.push_record(record)
+    ui.merge_ticked = set()
+    ui.selected = comps[0]
+
+
+def copy_add(session: Session, ui: UiState) -> None:
+    """Add a component of another model (5.1.5), checked before it enters the edit records."""
+    from rtedit.decompose.model_file import load_model
+    from rtedit.edit.operations import CopyAdd
+    path, comp = ui.copy_path.strip(), ui.copy_component - 1
+    try:
+        other = load_model(path)
+    except RteditError as e:
+        session.report(str(e))
+        return
+    if session.results.model is None or other.mixing_.shape[0] != session.results.model.mixing_.shape[0]:
+        session.report(f"{path}: its motion has other dims than the open model's")
+    elif not 0 <= comp < other.n_components_:
+        session.report(f"{path}: the model has no component {comp + 1} (it has {other.n_components_})")
+    else:
+        session.push_record(CopyAdd(str(Path(path).resolve()), comp, float(ui.copy_gain), ui.range))
+
+
+def export(session: Session, ui: UiState) -> None:
+    """Export by the path's suffix: the result (.bvh, .npz, .trc), the main view (.png), a video."""
+    path = ui.export_path
+    if path.lower().endswith((".mp4", ".gif")):
+        guard(session, lambda: start_video(session, ui))
+    elif path.lower().endswith(".png") and ui.views is not None and ui.views.main is not None:
+        from rtedit.render.encode import write_png
+        img = ui.views.main.target.read()
+        guard(session, lambda: write_png(img, path, inputs=tuple(session.paths)))
+    else:
+        guard(session, lambda: session.export(path))
+
+
+def start_video(session: Session, ui: UiState) -> None:
+    """Start an MP4 / GIF export; the frame loop advances it a few frames at a time."""
+    from rtedit.app.video_export import VideoExport
+    session.wait()
+    if session.results.processed is None:
+        raise RteditError("nothing to export yet")
+    items = [m for m in session.motions[:2] if hasattr(m, "skeleton")] + [session.results.processed]
+    labels = [f"{'AB'[i]}: {n}" for i, n in enumerate(session.names[:len(items) - 1])] + ["result"]
+    ui.video = VideoExport(ui.views.ctx, ui.views.renderer, items, labels, ui.export_path,
+                           inputs=tuple(session.paths))
+
+
+def advance_video(session: Session, ui: UiState) -> None:
+    """One step of a running video export (called every frame, whichever panel is in front)."""
+    v = ui.video
+    if v is None:
+        return
+    if v.done:
+        if v.error:
+            session.report(v.error)
+        else:
+            session.messages.append(f"video written to {v.out}")
+        ui.video = None
+        return
+    v.step()
+    ui.views.restore_gl()
+
+
+def open_dialog(session: Session, ui: UiState) -> None:
+    """Open the system's file dialog; it runs beside the editor, which keeps playing."""
+    import shutil
+    import sys
+    if ui.dialog is not None:
+        return
+    if sys.platform.startswith("linux") and not any(shutil.which(t) for t in DIALOG_TOOLS):
+        session.report("no file dialog on this system (install zenity or kdialog); "
+                       "type the path, or drop the file on the window")
+        return
+    from imgui_bundle import portable_file_dialogs as pfd
+    ui.dialog = pfd.open_file("Open motion", str(Path.cwd()),
+                              ["Motion files and projects", "*.bvh *.npz *.c3d *.trc *.json", "All files", "*"],
+                              pfd.opt.multiselect)
+
+
+def poll_dialog(session: Session, ui: UiState) -> None:
+    if ui.dialog is not None and ui.dialog.ready(0):
+        paths, ui.dialog = list(ui.dialog.result()), None
+        if paths:  # empty when cancelled
+            session.open(paths)

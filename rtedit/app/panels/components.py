@@ -1,0 +1,50 @@
+"""Components: the grid of component motions (Fig. 4); hover for figures, click to select."""
+
+from __future__ import annotations
+
+from rtedit.app.session import Session
+from rtedit.app.ui_state import UiState
+from rtedit.render.views import group_name
+
+
+def draw(session: Session, ui: UiState) -> None:
+    from imgui_bundle import imgui
+    s, views = session, ui.views
+    avail = imgui.get_content_region_avail()
+    if views is not None:
+        views.grid_size = (avail.x, avail.y)
+    if s.results.model is None:
+        imgui.text("decomposing..." if s.working else "open a motion to see its components")
+        return
+    if views is None or not views.scenes.grid or views.grid is None:
+        imgui.text("the grid shows point-based models (points or markers)")
+        return
+    if not ui.draw_views:
+        return
+    origin = imgui.get_cursor_screen_pos()
+    views.show(views.grid)
+    draw_list = imgui.get_window_draw_list()
+    grid = views.scenes.grid
+    for cell, v in enumerate(grid):
+        colour = 0xFF40C8FF if cell == ui.selected else 0xFFE6E4E1
+        draw_list.add_text(imgui.ImVec2(origin.x + v.viewport[0] + 6, origin.y + v.viewport[1] + 4), colour, v.title)
+    if not imgui.is_item_hovered():
+        return
+    mouse = imgui.get_io().mouse_pos
+    x, y = mouse.x - origin.x, mouse.y - origin.y
+    groups = views.scenes.groups.components
+    for cell, v in enumerate(grid):
+        vx, vy, vw, vh = v.viewport
+        if not (vx <= x < vx + vw and vy <= y < vy + vh):
+            continue
+        if cell < len(groups):
+            members = groups[cell]
+            score = "" if s.results.scores is None else \
+                f", style score {max(s.results.scores[i] for i in members):.2f}"
+            share = 100 * s.results.model.explained_variance_[members].sum()
+            imgui.set_tooltip(f"component {group_name(members)}: {share:.1f} % of the variance{score}"
+                              "\nclick to select")
+            if imgui.is_mouse_clicked(imgui.MouseButton_.left):
+                ui.selected = cell
+        else:
+            imgui.set_tooltip("reconstruction from all components")

@@ -1,0 +1,105 @@
+"""The editor's 3-D views: offscreen targets drawn before ImGui's frame, shown as images."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.app.session import Session
+from rtedit.app.ui_state import UiState
+
+
+class ViewTargets:
+    """The main view's and the component grid's frame renderers on the window's GL context.
+
+    Attributes
+    ----------
+    main, grid : FrameRenderer or None
+    main_size, grid_size : (int, int) or None
+        Pixel sizes the panels had on the previous frame.
+    main_views_drawn : list of View
+        What the main view drew last (labels and tests read it).
+    """
+
+    def __init__(self, session: Session, ui: UiState):
+        from rtedit.app.scenes import EditorScenes
+        from rtedit.render.context import attach_context
+        from rtedit.render.renderer import Renderer
+        self.session, self.ui = session, ui
+        self.ctx = attach_context()
+        self.renderer = Renderer(self.ctx)
+        self.scenes = EditorScenes(self.ctx, session, self.renderer)
+        self.main = None
+        self.grid = None
+        self.main_size = None
+        self.grid_size = None
+        self.main_views_drawn: list = []
+
+    def _target(self, attr: str, size):
+        from rtedit.render.compose import FrameRenderer
+        size = (max(64, int(size[0]) // 8 * 8), max(64, int(size[1]) // 8 * 8))
+        fr = getattr(self, attr)
+        if fr is None or fr.size != size:
+            if fr is not None:
+                fr.release()
+            fr = FrameRenderer(self.ctx, size, self.renderer)
+            setattr(self, attr, fr)
+        return fr
+
+    def render(self, time: float) -> None:
+        """Draw every 3-D view offscreen, together, before ImGui starts its frame.
+
+        With software GL on X a framebuffer switch in the middle of ImGui's
+        frame forces the window's pending work through; drawing all views in
+        one batch here keeps that to one switch per frame. Sizes come from
+        the panels of the previous frame, so a change still shows on the next frame.
+        """
+        s, ui = self.session, self.ui
+        if self.main_size is not None:
+            fr = self._target("main", self.main_size)
+            self.scenes.update(fr.size, self.grid.size if self.grid else (640, 360))
+            views = self.scenes.main_views(fr.size)
+            if views:
+                from rtedit.render.camera import Camera
+                cam, d = self.scenes.main_camera, ui.camera_delta
+                views[0].camera = Camera(cam.target, cam.distance * d[2], cam.yaw + d[0],
+                                         float(np.clip(cam.pitch + d[1], -80, 80)), cam.fov)
+                fr.draw(views, time)
+                fr.target.resolve()
+                self._probe_main(fr, views, time)
+            self.main_views_drawn = views
+        if self.grid_size is not None and s.results.model is not None:
+            fr = self._target("grid", self.grid_size)
+            self.scenes.update(self.main.size if self.main else (640, 360), fr.size)
+            if self.scenes.grid:
+                fr.draw(self.scenes.grid, time)
+                fr.target.resolve()
+        self.restore_gl()
+
+    def restore_gl(self) -> None:
+        """Give the window's framebuffer and state back to ImGui after an offscreen draw."""
+        self.ctx.screen.use()
+        self.ctx.disable(self.renderer.moderngl.DEPTH_TEST)
+
+    @staticmethod
+    def show(fr) -> None:
+        """A view's image at its own size, where the ImGui cursor is."""
+        from imgui_bundle import imgui
+        imgui.image(imgui.ImTextureRef(fr.target.texture.glo), imgui.ImVec2(*fr.size),
+                    imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
+
+    def _probe_main(self, fr, views, time: float) -> None:
+        """GL-thread read-backs for GUI tests (the test thread cannot make GL calls)."""
+        probe = self.ui.probe
+        if not probe.get("enabled"):
+            return
+        fr.target.resolved.use()
+        img = np.frombuffer(fr.target.resolved.read(components=3, alignment=1), np.uint8)
+        probe["main_pixels"] = img.reshape(fr.size[1], fr.size[0], 3)[::-1].copy()
+        probe["frame"] = self.ui.frames
+        preview = self.scenes.preview
+        if preview is not None:
+            t = min(time * preview.fps, preview.n_frames - 1)
+            preview.set_frame(t)
+            probe["preview_gpu"] = self.renderer.capture(preview.layer.recon)
+            probe["preview_cpu"] = preview.positions_at(t)
+            probe["screen_result"] = views[0].camera_now.project(probe["preview_gpu"], *fr.size)
