@@ -7,6 +7,9 @@ fail instead when the environment variable ``CI`` is set.
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -68,3 +71,28 @@ def gl(gl_ctx):
     yield gl_ctx
     after = gl_ctx.error
     assert after == "GL_NO_ERROR", f"GL error: {after}"
+
+
+@pytest.fixture(scope="module")
+def display():
+    """A virtual X display for the module's editor windows."""
+    xvfb = shutil.which("Xvfb")
+    require(xvfb is not None, "Xvfb is not installed (apt-get install xvfb)")
+    for number in range(91, 120):
+        if not Path(f"/tmp/.X11-unix/X{number}").exists() and not Path(f"/tmp/.X{number}-lock").exists():
+            break
+    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(100):
+        if Path(f"/tmp/.X11-unix/X{number}").exists():
+            break
+        time.sleep(0.05)
+    yield f":{number}"
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    """Files the scenarios of one module share."""
+    return tmp_path_factory.mktemp("gui")

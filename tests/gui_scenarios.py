@@ -349,15 +349,25 @@ def main() -> None:
         session = Session()
     else:
         session = demo_session()
+    size = (1280, 800)
+
+    func = globals().get(f"scenario_{name}")
+    if "." in name:  # MODULE.NAME: a scenario of gui_scenarios_MODULE.py, in a session it may make
+        import importlib
+        module, short = name.split(".", 1)
+        mod = importlib.import_module(f"gui_scenarios_{module}")
+        func = getattr(mod, f"scenario_{short}")
+        session = getattr(mod, "make_session", lambda _name, _workdir: session)(short, workdir)
+        size = getattr(mod, "SIZES", {}).get(short, size)
 
     def test(ctx, app):
         try:
-            globals()[f"scenario_{name}"](ctx, app, out)
+            func(ctx, app, out)
         except Exception as e:  # reported to pytest through the JSON
             out["exception"] = f"{type(e).__name__}: {e}"
         hello_imgui.get_runner_params().app_shall_exit = True
 
-    run(session, test=test, size=(1280, 800))
+    run(session, test=test, size=size)
     (workdir / f"{name}.json").write_text(json.dumps(out, default=float))
 
 

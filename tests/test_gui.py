@@ -13,52 +13,12 @@ import os
 import shutil
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import require
-
-SCRIPT = Path(__file__).parent / "gui_scenarios.py"
-
-
-@pytest.fixture(scope="module")
-def display():
-    xvfb = shutil.which("Xvfb")
-    require(xvfb is not None, "Xvfb is not installed (apt-get install xvfb)")
-    for number in range(91, 120):
-        if not Path(f"/tmp/.X11-unix/X{number}").exists() and not Path(f"/tmp/.X{number}-lock").exists():
-            break
-    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(100):
-        if Path(f"/tmp/.X11-unix/X{number}").exists():
-            break
-        time.sleep(0.05)
-    yield f":{number}"
-    proc.terminate()
-    proc.wait(timeout=10)
-
-
-@pytest.fixture(scope="module")
-def workdir(tmp_path_factory):
-    return tmp_path_factory.mktemp("gui")
-
-
-def scenario(name: str, display: str, workdir: Path, state_home: Path, expect_code: int = 0) -> dict:
-    env = dict(os.environ, DISPLAY=display, XDG_STATE_HOME=str(state_home))
-    r = subprocess.run([sys.executable, str(SCRIPT), name, str(workdir)], env=env, capture_output=True, text=True,
-                       timeout=300)
-    if expect_code:
-        assert r.returncode == expect_code, r.stderr[-3000:]
-        return {}
-    out = workdir / f"{name}.json"
-    assert r.returncode == 0 and out.exists(), f"scenario {name} failed:\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
-    result = json.loads(out.read_text())
-    assert "exception" not in result, result["exception"]
-    return result
+from gui_runner import scenario
 
 
 def test_style_weight_to_zero_changes_pixels_and_matches_cpu(display, workdir, tmp_path):
