@@ -108,8 +108,9 @@ def test_c3d_written_by_ezc3d(tmp_path):
 def test_c3d_garbage(tmp_path):
     path = tmp_path / "g.c3d"
     path.write_bytes(b"\x00" * 10)
-    with pytest.raises(PointFileError, match="not a readable C3D"):
+    with pytest.raises(PointFileError, match="10 bytes, shorter than the 512-byte C3D header") as e:
         load(path)
+    assert e.value.path == str(path)
 
 
 def test_unknown_extension(tmp_path):

@@ -68,16 +68,43 @@ def write_npz_points(points: PointMotion, path: str, *, force: bool = False, inp
 
 
 def read_c3d(path: str) -> PointMotion:
-    """Read marker trajectories from a C3D file (ezc3d). Gaps become NaN."""
+    """Read marker trajectories from a C3D file (ezc3d). Gaps become NaN.
+
+    The header and parameter section are checked first
+    (:func:`rtedit.io.c3d_check.check_c3d`), so that a damaged file is refused
+    with the byte or header word at fault instead of crashing ezc3d or making
+    it allocate far more than the file holds.
+    """
     import ezc3d
+    from rtedit.io.c3d_check import check_c3d
+    path = os.fspath(path)
+    layout = check_c3d(path)
     try:
         c = ezc3d.c3d(path)
-    except Exception as e:  # ezc3d raises plain RuntimeError/IOError with a C++ message
+    # What ezc3d can still raise once check_c3d has passed a file is its own
+    # refusal of it, which SWIG maps from C++: std::ios_base::failure (a stream
+    # error, a record not where the previous one said) -> OSError;
+    # std::invalid_argument, std::out_of_range (a parameter of another type than
+    # it expects) -> ValueError, which its Python wrapper also raises when a
+    # parameter's values do not fill its dimensions; std::runtime_error and any
+    # other std::exception (bad_alloc, length_error) -> RuntimeError.
+    # MemoryError: numpy's arrays for a valid file larger than free memory.
+    except (OSError, ValueError, RuntimeError) as e:
         raise PointFileError(f"not a readable C3D file ({str(e).strip() or type(e).__name__})", path) from None
+    except MemoryError:
+        raise PointFileError(f"not enough memory for {layout.n_frames} frames of {layout.n_points} points",
+                             path) from None
     pts = np.asarray(c["data"]["points"], dtype=np.float64)  # (4, points, frames)
+    if pts.shape[1:] != (layout.n_points, layout.n_frames):
+        raise PointFileError(f"ezc3d read {pts.shape[2]} frames of {pts.shape[1]} points, but the header "
+                             f"and parameters describe {layout.n_frames} frames of {layout.n_points}", path)
     params = c["parameters"]["POINT"]
     fps = float(np.ravel(params["RATE"]["value"])[0])
-    names = tuple(str(n).strip() for n in params["LABELS"]["value"])[: pts.shape[1]]
+    labels, i = [], 1
+    while ("LABELS" if i == 1 else f"LABELS{i}") in params:  # LABELS2... past 255 points
+        labels += list(params["LABELS" if i == 1 else f"LABELS{i}"]["value"])
+        i += 1
+    names = tuple(str(n).strip() for n in labels)[: pts.shape[1]]
     unit_values = np.ravel(params["UNITS"]["value"]) if "UNITS" in params else []
     units = str(unit_values[0]).strip() if len(unit_values) else "unknown"
     pos = np.transpose(pts[:3], (2, 1, 0))
@@ -86,6 +113,13 @@ def read_c3d(path: str) -> PointMotion:
     if residuals is not None:
         gaps = np.transpose(np.asarray(residuals), (2, 1, 0))[..., 0] < 0
         pos[gaps] = np.nan
+    bad = np.argwhere(np.isinf(pos))
+    if len(bad):
+        f, p, axis = (int(v) for v in bad[0])
+        byte = layout.point_offset(f, p) + axis * (4 if layout.is_float else 2)
+        raise PointFileError(f"byte {byte}: frame {f + 1}, point {names[p] if p < len(names) else p + 1}: "
+                             f"coordinate {'xyz'[axis]} is {pos[f, p, axis]}; coordinates must be finite "
+                             f"({len(bad)} are not)", path)
     try:
         return PointMotion(pos, fps, names, {}, units or "unknown", "markers")
     except ValueError as e:
