@@ -8,42 +8,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from rtedit.cli import numbers
 from rtedit.cli.output import print_json, print_warnings
 from rtedit.errors import RteditError
 from rtedit.motion.representations import REPRESENTATIONS
 
 
-def _frame_range(text: str) -> tuple[int, int]:
-    try:
-        a, b = text.split(":")
-        start, stop = int(a), int(b)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected START:END (frames, half-open), got {text!r}") from None
-    if start < 0 or stop <= start:
-        raise argparse.ArgumentTypeError(f"frame range {text!r} must have 0 <= START < END")
-    return start, stop
-
-
-def _components(text: str):
-    if text == "auto":
-        return "auto"
-    try:
-        comps = tuple(int(c) - 1 for c in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected component numbers like 2 or 2,3, or 'auto', got {text!r}") from None
-    if any(c < 0 for c in comps):
-        raise argparse.ArgumentTypeError("components are numbered from 1")
-    return comps
-
-
 def _add_decomposition_options(p, default_k: int | None) -> None:
     group = p.add_mutually_exclusive_group()
-    group.add_argument("-k", "--components-count", dest="k", type=int, default=default_k, metavar="K",
+    group.add_argument("-k", "--components-count", dest="k", type=numbers.number("k"), default=default_k, metavar="K",
                        help=f"number of components (default {default_k or 'from --variance'})")
-    group.add_argument("--variance", type=float, default=None, metavar="V",
+    group.add_argument("--variance", type=numbers.number("variance"), default=None, metavar="V",
                        help="choose K as the smallest number holding this variance share (e.g. 0.95)")
     p.add_argument("--representation", choices=list(REPRESENTATIONS), default="points")
-    p.add_argument("--seed", type=int, default=0, help="FastICA seed (default 0)")
+    p.add_argument("--seed", type=numbers.number("seed"), default=0, help="FastICA seed (default 0)")
     p.add_argument("--facing", choices=["auto", "clip", "frame", "none"], default="auto",
                    help="turn clips to a common facing: per clip, per frame, auto (per frame for turning clips)")
     p.add_argument("--keep-rest-pose", action="store_true", help="do not leave out a leading reference pose")
@@ -52,7 +30,8 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
 
 def _post_options(p) -> None:
     p.add_argument("--no-filter", action="store_true", help="no low-pass filter")
-    p.add_argument("--cutoff", type=float, default=6.0, metavar="HZ", help="low-pass cutoff (default 6 Hz)")
+    p.add_argument("--cutoff", type=numbers.number("cutoff"), default=6.0, metavar="HZ",
+                   help="low-pass cutoff, below half the frame rate (default 6 Hz)")
     p.add_argument("--foot-ik", action="store_true", help="pin the feet during the base's contacts")
     p.add_argument("--pure", action="store_true", help="the paper's pure reconstruction (drop the PCA residual)")
 
@@ -75,10 +54,16 @@ def settings_from_args(args, *, ranges=(), transfer=None):
 
 def _fit(args, data, settings, names):
     """Join and decompose through the pipeline; warnings go to stderr."""
-    from rtedit import pipeline
-    fitted = pipeline.decompose(data, settings, names)
+    fitted = numbers.fit(data, settings, names)
     print_warnings(fitted.warnings)
     return fitted.model
+
+
+def _check_cutoff(args, data, paths) -> None:
+    """Right after loading: the filter's cutoff against the base clip's frame rate."""
+    from rtedit.motion.motion import Motion
+    if not args.no_filter and data and isinstance(data[0], Motion):
+        numbers.check_cutoff(args.cutoff, data[0], Path(paths[0]).name)
 
 
 def _model_summary(model) -> dict:
@@ -142,18 +127,18 @@ def add_transfer(sub) -> None:
     p.add_argument("base", metavar="BASE.bvh")
     p.add_argument("style", metavar="STYLE.bvh")
     _add_decomposition_options(p, default_k=5)
-    p.add_argument("--component", type=_components, default="auto", metavar="N[,N...]|auto",
+    p.add_argument("--component", type=numbers.components, default="auto", metavar="N[,N...]|auto",
                    help="style component(s), numbered from 1 (default auto: see the style scores)")
     p.add_argument("--align-dof", default="LeftUpLeg:Xrotation", metavar="JOINT:CHANNEL",
                    help="degree of freedom for time warping (default LeftUpLeg:Xrotation)")
     p.add_argument("--timing", choices=["base", "style"], default="base")
-    p.add_argument("--range", type=_frame_range, default=None, metavar="START:END",
+    p.add_argument("--range", type=numbers.frame_range, default=None, metavar="START:END",
                    help="frames (of the motion whose timing is kept) the transfer holds in")
-    p.add_argument("--style-range", type=_frame_range, default=None, metavar="START:END",
+    p.add_argument("--style-range", type=numbers.frame_range, default=None, metavar="START:END",
                    help="use only these frames of the style clip")
-    p.add_argument("--amount", type=float, default=1.0, metavar="LAMBDA",
-                   help="interpolation from base (0) to stylised (1); default 1")
-    p.add_argument("--band", type=int, default=None, help="DTW window in frames")
+    p.add_argument("--amount", type=numbers.number("amount"), default=1.0, metavar="LAMBDA",
+                   help="interpolation from base (0) to stylised (1), -10 to 10; default 1")
+    p.add_argument("--band", type=numbers.number("band"), default=None, metavar="N", help="DTW window in frames")
     _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
     p.add_argument("--project", metavar="PROJECT.json", help="also save the transfer as a project")
@@ -175,7 +160,13 @@ def run_transfer(args) -> int:
                         amount=args.amount, band=args.band)
     settings = settings_from_args(args, ranges=(None, args.style_range), transfer=spec)
     data = pipeline.load_inputs(inputs)
+    _check_transfer_frames(args, data, inputs)
+    _check_cutoff(args, data, inputs)
     model = _fit(args, data, settings, _names(inputs))
+    if args.component != "auto":
+        for c in args.component:
+            numbers.check_component("--component", ",".join(str(c + 1) for c in args.component), c + 1,
+                                    model.n_components_)
     outcome = pipeline.produce(model, (), settings, data)
     result = outcome.transfer
     save(result.motion, args.output, force=args.force, inputs=inputs)
@@ -201,6 +192,21 @@ def run_transfer(args) -> int:
     return 0
 
 
+def _check_transfer_frames(args, data, inputs) -> None:
+    """Right after loading: --style-range inside the style clip, --range inside the clip whose timing is kept."""
+    base, style = (Path(p).name for p in inputs)
+    if args.style_range is not None:
+        numbers.check_frames("--style-range", args.style_range, data[1].n_frames, style)
+    if args.range is not None:
+        if args.timing == "base":
+            numbers.check_frames("--range", args.range, data[0].n_frames, base)
+        elif args.style_range is not None:
+            a, b = args.style_range
+            numbers.check_frames("--range", args.range, b, f"the --style-range of {style}", start=a)
+        else:
+            numbers.check_frames("--range", args.range, data[1].n_frames, style)
+
+
 def _names(paths) -> tuple:
     return tuple(Path(p).name for p in paths)
 
@@ -219,12 +225,15 @@ def add_edit(sub) -> None:
     p.add_argument("file", metavar="FILE")
     p.add_argument("--model", metavar="MODEL.npz", help="project FILE into this model instead of decomposing it")
     _add_decomposition_options(p, default_k=5)
-    for name, meta, text in (("scale", "I:A", "scale component I by A"), ("zero", "I", "zero component I"),
-                             ("translate", "I:C", "add C standard deviations to component I"),
-                             ("replace", "I:SRC_START:SRC_END:DST_START", "copy frames of component I"),
-                             ("range", "START:END", "limit the operations that follow to these frames")):
-        p.add_argument(f"--{name}", dest=name, action=_Ordered, metavar=meta, help=text, default=None)
-    p.add_argument("--fade", type=float, default=0.2, help="cross-fade at range ends, seconds (default 0.2)")
+    for name, meta, kind, text in (
+            ("scale", "I:A", numbers.scale, "scale component I by A (0 mutes; |A| <= 1000)"),
+            ("zero", "I", numbers.component, "zero component I"),
+            ("translate", "I:C", numbers.translate, "add C standard deviations to component I (|C| <= 1000)"),
+            ("replace", "I:SRC_START:SRC_END:DST_START", numbers.replace, "copy frames of component I"),
+            ("range", "START:END", numbers.frame_range, "limit the operations that follow to these frames")):
+        p.add_argument(f"--{name}", dest=name, action=_Ordered, type=kind, metavar=meta, help=text, default=None)
+    p.add_argument("--fade", type=numbers.number("fade"), default=0.2,
+                   help="cross-fade at range ends, seconds (default 0.2)")
     _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT")
     p.add_argument("--project", metavar="PROJECT.json", help="also save the edits as a project")
@@ -233,34 +242,47 @@ def add_edit(sub) -> None:
     p.set_defaults(run=run_edit, ops=[])
 
 
-def _parse_ops(ops, fade: float):
+def _parse_ops(ops, fade: float) -> list:
+    """The edit records of the parsed options, each with the option as written (for messages)."""
     from rtedit.edit.operations import Replace, Scale, Translate
-    records, frames = [], None
+    out, frames = [], None
+    for kind, v in ops:
+        if kind == "range":
+            frames = v
+            continue
+        if kind == "zero":
+            record, text = Scale(v - 1, 0.0, frames, fade), f"{v}"
+        elif kind == "scale":
+            record, text = Scale(v[0] - 1, v[1], frames, fade), f"{v[0]}:{v[1]:g}"
+        elif kind == "translate":
+            record, text = Translate(v[0] - 1, v[1], frames, fade), f"{v[0]}:{v[1]:g}"
+        else:
+            record, text = Replace(v[0] - 1, (v[1], v[2]), v[3], fade), ":".join(map(str, v))
+        out.append((record, f"--{kind}", text))
+    return out
 
-    def parts(text, n, what):
-        bits = text.split(":")
-        if len(bits) != n:
-            raise RteditError(f"--{what} expects {n} numbers separated by ':', got {text!r}")
-        return bits
 
-    for kind, text in ops:
-        try:
-            if kind == "range":
-                frames = _frame_range(text)
-            elif kind == "zero":
-                records.append(Scale(int(text) - 1, 0.0, frames, fade))
-            elif kind == "scale":
-                i, a = parts(text, 2, kind)
-                records.append(Scale(int(i) - 1, float(a), frames, fade))
-            elif kind == "translate":
-                i, c = parts(text, 2, kind)
-                records.append(Translate(int(i) - 1, float(c), frames, fade))
-            elif kind == "replace":
-                i, s0, s1, d0 = parts(text, 4, kind)
-                records.append(Replace(int(i) - 1, (int(s0), int(s1)), int(d0), fade))
-        except (ValueError, argparse.ArgumentTypeError) as e:
-            raise RteditError(f"--{kind} {text}: {e}") from None
-    return records
+def _check_ops(ops, model, name: str, file_frames: int) -> None:
+    """After fitting: components the model has; ranges and copies inside the decomposed clip.
+
+    Edit frames count the decomposed rows: without a leading reference pose
+    that preparation left out, one fewer than the file has.
+    """
+    from rtedit.edit.operations import Replace
+    n, k = model.sources_.shape
+    what = name if n == file_frames else f"{name} as decomposed ({file_frames - n} leading frame(s) left out)"
+    for record, option, text in ops:
+        numbers.check_component(option, text, record.component + 1, k)
+        if isinstance(record, Replace):
+            (s0, s1), d0 = record.source, record.target
+            numbers.check_frames(f"{option} {text}: source", (s0, s1), n, what)
+            if d0 + (s1 - s0) > n:
+                raise RteditError(f"{option} {text}: the {s1 - s0} frames copied onto frame {d0} would end at "
+                                  f"frame {d0 + s1 - s0}, past the end of {what} (frames 0:{n})")
+        elif record.frames is not None:
+            a, b = record.frames
+            if b > n:
+                raise RteditError(f"--range {a}:{b} (for {option} {text}) is outside {what}: it has frames 0:{n}")
 
 
 def run_edit(args) -> int:
@@ -272,15 +294,19 @@ def run_edit(args) -> int:
         raise RteditError(f"{args.output}: write .bvh (skeletons), .npz or .trc (points)")
     inputs = (args.file,) + ((args.model,) if args.model else ())
     check_output(args.output, force=args.force, inputs=inputs)
-    records = _parse_ops(args.ops, args.fade)
+    ops = _parse_ops(args.ops, args.fade)
+    records = [r for r, _, _ in ops]
     settings = settings_from_args(args)
     data = pipeline.load_inputs([args.file])
+    if records:
+        _check_cutoff(args, data, [args.file])
     if args.model:
         from rtedit.decompose.model_file import load_model
         from rtedit.decompose.project_into import project_into
         model = project_into(load_model(args.model), data[0])
     else:
         model = _fit(args, data, settings, _names([args.file]))
+    _check_ops(ops, model, Path(args.file).name, data[0].n_frames)
     outcome = pipeline.produce(model, records, settings, data)
     save(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.project and not args.model:
@@ -336,18 +362,37 @@ def add_analyze(sub) -> None:
     p.set_defaults(run=run_analyze)
 
 
+def _check_representations_k(data, k: int, option: str) -> None:
+    """Every representation --representations compares must hold ``k`` components."""
+    from rtedit.decompose.prepare import join
+    for name in REPRESENTATIONS:
+        numbers.check_k(k, join(list(data), representation=name).x, option, f"--representations: the {name} data")
+
+
+def _representations(data, k: int, args) -> list:
+    """The 4.2 comparison; a k that one representation cannot hold is one line naming the option."""
+    from rtedit.analysis.metrics import representation_table
+    try:
+        return representation_table(data, k, args.seed)
+    except (RteditError, ValueError):
+        _check_representations_k(data, k, "--variance (which chose k)")
+        raise
+
+
 def run_analyze(args) -> int:
-    from rtedit.analysis.metrics import component_table, representation_table
+    from rtedit.analysis.metrics import component_table
     if args.plot:
         from rtedit.io.safe_write import check_output
         check_output(args.plot, force=args.force, inputs=tuple(args.files))
     from rtedit.pipeline import load_inputs
     data = load_inputs(args.files)
+    if args.representations and args.variance is None:
+        _check_representations_k(data, args.k, "-k")  # before the fit: it would be in vain
     model = _fit(args, data, settings_from_args(args), _names(args.files))
     out = {"components": component_table(model), **{k: v for k, v in _model_summary(model).items()
                                                      if k in ("frame_ranges", "clips", "n_components")}}
     if args.representations:
-        out["representations"] = representation_table(data, model.n_components_, args.seed)
+        out["representations"] = _representations(data, model.n_components_, args)
     if args.plot:
         from rtedit.analysis.plots import plot_analysis
         plot_analysis(model, out["components"], args.plot, force=args.force)
