@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import sys
 
+from rtedit.cli import numbers
 from rtedit.errors import RteditError
 
 
@@ -18,8 +19,8 @@ def add_demo(sub) -> None:
                    help="render the demo to a video instead of opening the editor (default rtedit-demo.mp4)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="write the built-in walk, run and sneak as BVH files into DIR and print their figures")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--cycles", type=int, default=3, help="gait cycles per clip (default 3)")
+    p.add_argument("--seed", type=numbers.number("seed"), default=0)
+    p.add_argument("--cycles", type=numbers.number("cycles"), default=3, help="gait cycles per clip, 1 to 100 (default 3)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run_demo)
@@ -35,6 +36,7 @@ def demo_session(seed: int = 0, cycles: int = 3):
                          ["walk", "sneak"])
     session.wait()
     session.apply(session.state.with_settings(transfer=TransferSpec()), record_undo=False)
+    session.set_baseline()
     session.wait()
     return session
 

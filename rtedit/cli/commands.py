@@ -28,12 +28,9 @@ def run_demo_files(args) -> int:
     """``rtedit demo --out DIR``: the built-in clips as BVH files, with their figures."""
     from pathlib import Path
 
-    from rtedit.errors import RteditError
     from rtedit.io.bvh_writer import write_bvh
     from rtedit.synth import generate
     from rtedit.synth.figures import gait_figures
-    if args.cycles < 1:
-        raise RteditError("--cycles must be at least 1")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []

@@ -7,18 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from rtedit.cli import numbers
 from rtedit.cli.output import print_warnings
 from rtedit.errors import RteditError
-
-
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
-    if not (16 <= w <= 8192 and 16 <= h <= 8192):
-        raise argparse.ArgumentTypeError(f"size {text!r} must be between 16 and 8192 pixels each way")
-    return w, h
 
 
 def _camera(text: str) -> dict:
@@ -33,10 +24,7 @@ def _camera(text: str) -> dict:
             key, _, value = part.partition("=")
             if key not in ("yaw", "pitch", "zoom"):
                 raise argparse.ArgumentTypeError(f"camera setting {key!r} is not one of yaw, pitch, zoom")
-            try:
-                out[key] = float(value)
-            except ValueError:
-                raise argparse.ArgumentTypeError(f"camera {key} must be a number, got {value!r}") from None
+            out[key] = numbers.read(key, value, key)
         elif part in PRESETS:
             out["preset"] = part
         else:
@@ -48,16 +36,20 @@ def add_render(sub) -> None:
     p = sub.add_parser("render", help="render motions, models or projects to PNG, MP4 or GIF (no display needed)")
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="motion files (side by side), a model .npz or a project .json")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.mp4|OUT.gif")
-    p.add_argument("--frame", type=int, default=None, metavar="N", help="frame for a PNG (default the middle)")
-    p.add_argument("--size", type=_size, default=None, metavar="WxH",
+    p.add_argument("--frame", type=numbers.number("frame"), default=None, metavar="N",
+                   help="frame for a PNG (default the middle)")
+    p.add_argument("--size", type=numbers.size, default=None, metavar="WxH",
                    help="image size (default 1280x720; GIF 640x360)")
-    p.add_argument("--fps", type=float, default=None, help="video frame rate (default 30 for MP4, 25 for GIF)")
+    p.add_argument("--fps", type=numbers.number("fps"), default=None, metavar="F",
+                   help="video frame rate, 1 to 240 (default 30 for MP4, 25 for GIF)")
     p.add_argument("--components", action="store_true",
                    help="the grid of component motions with the reconstruction last (the paper's Fig. 4)")
-    p.add_argument("-k", type=int, default=5, help="components when decomposing for --components (default 5)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("-k", type=numbers.number("k"), default=5,
+                   help="components when decomposing for --components (default 5)")
+    p.add_argument("--seed", type=numbers.number("seed"), default=0)
     p.add_argument("--camera", type=_camera, default={}, metavar="PRESET[,yaw=D,pitch=D,zoom=F]",
-                   help="three-quarter (default), front, side, back, top; angles in degrees")
+                   help="three-quarter (default), front, side, back, top; angles in degrees "
+                        "(yaw -360 to 360, pitch -89 to 89), zoom 0.01 to 100")
     p.add_argument("--up", choices=["y", "z"], default="y", help="the data's up axis (default y)")
     p.add_argument("--no-ground", action="store_true")
     p.add_argument("--fixed-camera", action="store_true", help="do not follow the character")
@@ -87,7 +79,7 @@ def _load(paths, k: int, seed: int, want_model: bool):
     labels = [Path(p).stem for p in paths] if len(paths) > 1 else [""]
     model = None
     if want_model:
-        fitted = pipeline.decompose(items, Settings(decomposition=Decomposition(k, seed=seed)), tuple(labels))
+        fitted = numbers.fit(items, Settings(decomposition=Decomposition(k, seed=seed)), tuple(labels))
         print_warnings(fitted.warnings)
         model = fitted.model
     return items, labels, model
@@ -130,9 +122,7 @@ def run_render(args) -> int:
         else:
             if args.frame is not None:
                 raise RteditError("--frame is for PNG output; a video renders the whole clip")
-            fps = args.fps or encode.DEFAULT_FPS[kind]
-            if not 1 <= fps <= 240:
-                raise RteditError(f"--fps {fps:g} must be between 1 and 240")
+            fps = encode.DEFAULT_FPS[kind] if args.fps is None else args.fps
             count = encode.frame_count(duration, fps)
             encode.write_video((fr.image(views, i / fps) for i in range(count)), count, args.output, fps,
                                force=args.force, inputs=tuple(args.inputs))
