@@ -256,10 +256,6 @@ def _check(path, f, size: int, head: bytes) -> C3DLayout:
     if not math.isfinite(scale_p) or scale_p == 0 or (scale_p < 0) != is_float:
         _fail(path, f"{params['POINT', 'SCALE'].where} is {scale_p} but header words 7-8 (scale factor) "
                     f"hold {scale_h}; they must agree on float (negative) or integer data")
-    labels = _concatenated(path, params, "POINT", "LABELS", (-1,))
-    if len(labels) < used:
-        where = params["POINT", "LABELS"].where if ("POINT", "LABELS") in params else "parameter POINT:LABELS"
-        _fail(path, f"{where} names {len(labels)} points but POINT:USED is {used}")
 
     # --- ANALOG group against the header ---
     n_analogs = 0
@@ -297,6 +293,11 @@ def _check(path, f, size: int, head: bytes) -> C3DLayout:
     if data_start + need > size:
         _fail(path, f"{n_frames} frames of {used} points and {n_meas_h} analog values need {need} bytes "
                     f"from byte {data_start} (header word 9), but the file ends at byte {size}")
+
+    labels = _concatenated(path, params, "POINT", "LABELS", (-1,))
+    if len(labels) < used:
+        where = params["POINT", "LABELS"].where if ("POINT", "LABELS") in params else "parameter POINT:LABELS"
+        _fail(path, f"{where} names {len(labels)} points but POINT:USED is {used}")
 
     # --- ROTATION group (ezc3d's extension; ezc3d writes an empty one) ---
     if any(g == "ROTATION" for g, _ in params):
