@@ -301,6 +301,16 @@ def test_analog_scale_shorter_than_channels(tmp_path):
     _refused(path, rf"^byte {r['start']}: parameter ANALOG:SCALE has 2 values for 3 channels \(ANALOG:USED\)$")
 
 
+def test_analog_offset_name_in_lower_case(tmp_path):
+    # ezc3d matches names exactly: "OFFsET" leaves ANALOG:OFFSET empty, and ezc3d read
+    # each channel's offset past the end of that empty vector (a segfault).
+    path = tmp_path / "x.c3d"
+    write_c3d(path, n_frames=10, n_points=4, n_analogs=3)
+    start = _record(path, "ANALOG", "OFFSET")["start"]
+    _patch(path, start + 2 + 3, "c", b"s")
+    _refused(path, r"^parameter ANALOG:OFFSET has 0 values for 3 channels \(ANALOG:USED\)$")
+
+
 # --- other processor types ----------------------------------------------------------------------
 
 def _reencode(path, out, processor):

@@ -400,7 +400,7 @@ def _walk_parameters(path, r: _Reader, pstart: int) -> dict:
             _fail(path, f"byte {at(pos + 2 + i)}: {kind} name {raw[:i].decode('ascii')!r}... "
                         f"(of {abs(nlen)} characters) holds byte 0x{bad:02x}, not a printable "
                         "ASCII character")
-        name = raw.decode("ascii").upper()
+        name = raw.decode("ascii")  # as written: ezc3d matches names case-sensitively
         off_pos = name_end
         offset = r.uint16(off_pos)
         nxt = off_pos + offset if offset else 0
