@@ -106,14 +106,28 @@ def _record(path, group, name):
     return {"start": p.offset, "next": off, "type": off + 2, "ndims": off + 3, "dims": off + 4}
 
 
+FORK = sys.platform.startswith("linux")  # fork, RLIMIT_AS and /proc
+
+
 def _refused(path, pattern):
-    """load() raises PointFileError for ``path`` whose message (without the path) matches."""
+    """load() raises PointFileError for ``path`` whose message (without the path) matches.
+
+    It runs in a forked child where it can: should the checks let a file
+    through that crashes ezc3d, this test fails alone instead of killing pytest.
+    """
     import re
-    with pytest.raises(PointFileError) as e:
-        load(path)
-    assert e.value.path == str(path)
-    assert re.search(pattern, e.value.message), e.value.message
-    return e.value.message
+    if FORK:
+        res = _run_one(str(path), 20, 1 << 30, load)
+        assert res["kind"] == "typed", res
+        assert res["path"] == str(path)
+        message = res["msg"]
+    else:
+        with pytest.raises(PointFileError) as e:
+            load(path)
+        assert e.value.path == str(path)
+        message = e.value.message
+    assert re.search(pattern, message), message
+    return message
 
 
 def test_point_count_huge(tmp_path):
@@ -301,6 +315,15 @@ def test_analog_scale_shorter_than_channels(tmp_path):
     _refused(path, rf"^byte {r['start']}: parameter ANALOG:SCALE has 2 values for 3 channels \(ANALOG:USED\)$")
 
 
+def test_analog_rate_huge_without_analogs(tmp_path):
+    # ezc3d made 8333333 empty analog samples per frame: 15 s and 2 GB for this 2.5 KB file
+    path = _small(tmp_path)
+    r = _record(path, "ANALOG", "RATE")
+    _patch(path, r["dims"], "<f", 1e9)
+    _refused(path, rf"^byte {r['start']}: parameter ANALOG:RATE is 1000000000.0: 8333333 analog samples in "
+                   r"each of 10 frames, more than the file's 2560 bytes could hold$")
+
+
 def test_analog_offset_name_in_lower_case(tmp_path):
     # ezc3d matches names exactly: "OFFsET" leaves ANALOG:OFFSET empty, and ezc3d read
     # each channel's offset past the end of that empty vector (a segfault).
@@ -426,12 +449,13 @@ def _fuzz_cases(bases: dict, n: int, seed: int):
         yield f"{kind} #{k} of {name}", data
 
 
-def _run_one(path: str, timeout: int, extra_address_space: int) -> dict:
-    """read_c3d in a forked child under an address-space cap and an alarm."""
+def _run_one(path: str, timeout: int, extra_address_space: int, reader=None) -> dict:
+    """``reader`` (read_c3d) in a forked child under an address-space cap and an alarm."""
     import resource
     import signal
     import time
     from rtedit.io.point_files import read_c3d
+    reader = reader or read_c3d
     r, w = os.pipe()
     t0 = time.monotonic()
     pid = os.fork()
@@ -446,11 +470,11 @@ def _run_one(path: str, timeout: int, extra_address_space: int) -> dict:
             resource.setrlimit(resource.RLIMIT_AS, (vm + extra_address_space,) * 2)
             signal.alarm(timeout)  # default action: the child dies by SIGALRM
             try:
-                m = read_c3d(path)
+                m = reader(path)
                 out = {"kind": "accepted", "inf": int(np.isinf(m.positions).sum()),
                        "fps_ok": bool(np.isfinite(m.fps) and m.fps > 0)}
             except PointFileError as e:
-                out = {"kind": "typed", "msg": e.message}
+                out = {"kind": "typed", "msg": e.message, "path": e.path}
             except BaseException as e:  # noqa: BLE001 - the fuzz reports whatever escapes
                 out = {"kind": "other", "msg": f"{type(e).__name__}: {e}"[:300]}
             os.write(w, json.dumps(out).encode())
@@ -515,7 +539,7 @@ def _message_kind(msg: str) -> str:
     return msg[:90]
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork, RLIMIT_AS and /proc are Linux's")
+@pytest.mark.skipif(not FORK, reason="fork, RLIMIT_AS and /proc are Linux's")
 def test_fuzz_gives_only_typed_errors(tmp_path):
     proc = subprocess.run([sys.executable, __file__, "fuzz", str(tmp_path), "150", "10"],
                           capture_output=True, text=True, timeout=120, cwd=REPO,

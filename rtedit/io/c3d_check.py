@@ -269,11 +269,18 @@ def _check(path, f, size: int, head: bytes) -> C3DLayout:
         arate = _scalar(path, params, "ANALOG", "RATE", (4,), required=n_analogs > 0)
         if not math.isfinite(arate) or arate < 0:
             _fail(path, f"{params['ANALOG', 'RATE'].where} is {arate}, expected a rate in Hz")
-        if n_analogs:
-            ratio = arate / rate_p
-            if spf_h == 0 or abs(ratio - spf_h) > 1e-3 * spf_h:
-                _fail(path, f"{params['ANALOG', 'RATE'].where} is {arate}, {ratio:g} samples per frame "
-                            f"at {rate_p:g} Hz, but header word 10 (analog samples per frame) is {spf_h}")
+        # ezc3d replaces header word 10 by ANALOG:RATE / POINT:RATE, truncated, unless
+        # POINT:RATE is below 1 Hz or a SHADOW file leaves ANALOG:RATE unset.
+        spf = spf_h
+        if int(rate_p) != 0 and not (spf_h == 1 and any(g == "SHADOW" for g, _ in params)):
+            spf = int(arate / rate_p)
+        if n_analogs and spf != spf_h:
+            _fail(path, f"{params['ANALOG', 'RATE'].where} is {arate}, {spf} samples per frame at "
+                        f"{rate_p:g} Hz, but header word 10 (analog samples per frame) is {spf_h}")
+        if n_frames * spf > size:  # ezc3d makes every (empty) sample even without channels
+            _fail(path, f"{params['ANALOG', 'RATE'].where} is {arate}: {spf} analog samples in each of "
+                        f"{n_frames} frames, more than the file's {size} bytes could hold")
+        if n_analogs:  # ezc3d reads a scale and an offset for each channel without a bound
             for name, types in (("SCALE", (4,)), ("OFFSET", (2,))):
                 values = _concatenated(path, params, "ANALOG", name, types)
                 if len(values) < n_analogs:
@@ -328,6 +335,9 @@ def _check_rotations(path, params, n_frames: int, rate: float, size: int) -> Non
         _fail(path, "the ROTATION group has neither RATIO nor RATE")
     if not (math.isfinite(ratio) and 0 <= ratio <= MAX_ROTATION_RATIO):
         _fail(path, f"{where} makes {ratio:g} rotation samples per frame, expected 0 to {MAX_ROTATION_RATIO}")
+    if n_frames * int(ratio) > size:  # ezc3d makes every sample, even of no rotations
+        _fail(path, f"{where} makes {int(ratio)} rotation samples in each of {n_frames} frames, more than "
+                    f"the file's {size} bytes could hold")
     if used:
         if block == 0:
             _fail(path, f"{params['ROTATION', 'DATA_START'].where} is 0; blocks count from 1")
