@@ -26,6 +26,8 @@ from rtedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skeleto
 
 _CHANNEL_NAMES = {c.lower(): c for c in POSITION_CHANNELS + ROTATION_CHANNELS}
 _TOKEN = re.compile(r"\S+")
+# A number as numpy's text parser reads it; Python's float() also takes "1_000" and non-ASCII digits.
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?(?:nan|inf|infinity)", re.ASCII | re.I)
 MAX_JOINTS = 10_000                 # joints and End Sites; a real skeleton has well under 1,000
 FPS_RANGE = (1e-3, 1e5)             # frame rates rtedit reads (a frame every 1000 s to 100,000 a second)
 CHARS_PER_CHANNEL = 64              # a motion line longer than this per channel cannot hold its numbers
@@ -89,10 +91,9 @@ class _Tokens:
 
     def number(self, what: str) -> float:
         tok = self.next()
-        try:
-            value = float(tok[0])
-        except ValueError:
+        if not _NUMBER.fullmatch(tok[0]):
             self.fail(f"expected a number ({what}), found {_shown(tok[0])}", tok)
+        value = float(tok[0])
         if not math.isfinite(value):
             self.fail(f"{what} must be a finite number, found {tok[0]!r}", tok)
         return value
@@ -229,11 +230,10 @@ def _motion_error(lines: list[str], first: int, n_frames: int, n_channels: int, 
         line = lines[i] if i < len(lines) else ""
         found = list(_TOKEN.finditer(line))
         for k, m in enumerate(found[:n_channels]):
-            try:
-                v = float(m.group())
-            except ValueError:
+            if not _NUMBER.fullmatch(m.group()):
                 raise BVHParseError(f"expected a number (channel {k + 1} of {n_channels}), "
-                                    f"found {m.group()!r}", path, i + 1, m.start() + 1) from None
+                                    f"found {m.group()[:40]!r}", path, i + 1, m.start() + 1)
+            v = float(m.group())
             if not math.isfinite(v):
                 raise BVHParseError(f"channel {k + 1} of {n_channels} must be a finite number, "
                                     f"found {m.group()!r}", path, i + 1, m.start() + 1)
@@ -244,6 +244,11 @@ def _motion_error(lines: list[str], first: int, n_frames: int, n_channels: int, 
             m = found[n_channels]
             raise BVHParseError(f"frame {i - first} has {len(found)} numbers, expected {n_channels} "
                                 "(one per channel)", path, i + 1, m.start() + 1)
+    for i in range(first, first + n_frames):   # every token looked like a number; find the line numpy refused
+        try:
+            np.loadtxt([lines[i]], dtype=np.float64, comments=None, ndmin=2)
+        except ValueError as e:
+            raise BVHParseError(f"motion data could not be read ({e})", path, i + 1, 1) from None
     raise BVHParseError("motion data could not be read", path, first + 1, 1)
 
 
@@ -343,7 +348,19 @@ def read_bvh(path: str | os.PathLike) -> Motion:
 
 
 def _check_finite(motion: Motion, bvh: BVHFile, path: str) -> None:
-    """Offsets and position channels that put a joint absurdly far away (or at infinity) are an error."""
+    """Offsets and position channels that put a joint absurdly far away (or at infinity) are an error.
+
+    Rotations keep lengths, so a joint is never farther from the origin than
+    the lengths of its chain's translations added up; forward kinematics
+    runs only when that bound is too large (for the message).
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        reach = np.sqrt(np.max(np.sum(np.square(motion.translations), axis=-1), axis=0)).tolist()
+    bound = [0.0] * len(reach)
+    for j, parent in enumerate(motion.skeleton.parents.tolist()):
+        bound[j] = reach[j] + (bound[parent] if parent >= 0 else 0.0)
+    if np.all(np.array(bound) <= MAX_POSITION):
+        return
     with np.errstate(over="ignore", invalid="ignore"):
         p = positions(motion)
         bad = ~(np.abs(p) <= MAX_POSITION).all(axis=-1)
