@@ -36,9 +36,9 @@ def test_npz_without_format_key_but_with_positions_is_point_data(tmp_path):
 
 
 @pytest.mark.parametrize("content,message", [
-    ({"fps": 30.0}, "no 'positions'"),
+    ({"fps": 30.0}, "key 'positions' is missing"),
     ({"positions": np.zeros((3, 2)), "fps": 30.0}, "shape"),
-    ({"positions": np.zeros((3, 2, 3))}, "no 'fps'"),
+    ({"positions": np.zeros((3, 2, 3))}, "key 'fps' is missing"),
     ({"positions": np.zeros((3, 2, 3)), "fps": -1.0}, "positive"),
     ({"positions": np.zeros((3, 2, 3)), "fps": 30.0, "format": np.array("rtedit-model/1")}, "not point data"),
 ])
@@ -59,7 +59,7 @@ def test_npz_with_pickled_objects_is_refused(tmp_path):
 def test_not_a_zip(tmp_path):
     path = tmp_path / "x.npz"
     path.write_text("hello")
-    with pytest.raises(PointFileError, match="not a readable NPZ"):
+    with pytest.raises(PointFileError, match="byte 5: not an NPZ"):
         load(path)
 
 

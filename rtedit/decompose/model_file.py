@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import json
-import zipfile
+import math
 
 import numpy as np
 
 from rtedit.decompose.features import FeatureData
 from rtedit.decompose.ica import MotionICA
 from rtedit.decompose.prepare import PreparedClip
-from rtedit.errors import FileFormatError
-from rtedit.io.npz_motion import pack, unpack
+from rtedit.errors import FileFormatError, MotionError
+from rtedit.io.bvh_reader import MAX_POSITION
+from rtedit.io.npz_motion import pack, read_npz, unpack
+from rtedit.motion import representations
+from rtedit.motion.motion import Motion
+from rtedit.motion.point_motion import PointMotion
+from rtedit.motion.representations import REPRESENTATIONS
 from rtedit.io.safe_write import write_atomic
 
 MODEL_FORMAT = "rtedit-model/1"
@@ -48,30 +53,148 @@ def save_model(model: MotionICA, path, *, force: bool = False, inputs: tuple = (
 
 
 def load_model(path) -> MotionICA:
-    """Read a model written by :func:`save_model`."""
+    """Read a model written by :func:`save_model`.
+
+    Raises
+    ------
+    FileFormatError
+        Naming the key (or the byte of the zip archive) at fault: a missing
+        or malformed array, one whose shape disagrees with the others, a
+        value that is not finite, a malformed ``meta`` entry.
+    """
     path = str(path)
+    z = read_npz(path, FileFormatError)
+    fmt = z.text("format") if "format" in z else None
+    if fmt != MODEL_FORMAT:
+        z.fail("format", f"is {'missing' if fmt is None else repr(fmt[:40])}: not an rtedit model "
+                         f"(expected {MODEL_FORMAT!r})")
+    meta = _meta(z)
+    x = z.floats("x", (None, None), "(frames, dims)", limit=MAX_VALUE)
+    n, dims = x.shape
+    if n < 2 or dims < 1:
+        z.fail("x", f"must have at least two frames and one column, not shape {x.shape}")
+    mean = z.floats("mean", (dims,), f"({dims},) like the columns of key 'x'", limit=MAX_VALUE)
+    mixing = z.floats("mixing", (dims, None), f"({dims}, components) like the columns of key 'x'", limit=MAX_VALUE)
+    k = mixing.shape[1]
+    if not 1 <= k <= min(n, dims):
+        z.fail("mixing", f"has {k} components; a model of key 'x' {x.shape} has 1 to {min(n, dims)}")
+    sources = z.floats("sources", (n, k), f"({n}, {k}): the rows of key 'x', the columns of key 'mixing'",
+                       limit=MAX_VALUE)
+    explained = z.floats("explained_variance", (k,), f"({k},) like the columns of key 'mixing'", limit=MAX_VALUE)
+    representation = meta["representation"]
+    reference = unpack("reference_", z) if "reference_kind" in z else None
+    _check_reference(z, reference, representation, n, dims)
+    ranges = tuple(tuple(r) for r in meta["frame_ranges"])
+    for i, (a, b) in enumerate(ranges):
+        if b > n:
+            z.fail("meta", f"frame_ranges[{i}] = [{a}, {b}] goes past the {n} rows of key 'x'")
+    if len(meta["names"]) != len(ranges):
+        z.fail("meta", f"has {len(meta['names'])} names for {len(ranges)} frame_ranges")
+    if meta["clips"] and len(meta["clips"]) != len(ranges):
+        z.fail("meta", f"has {len(meta['clips'])} clips for {len(ranges)} frame_ranges")
+    clips = tuple(_clip(z, i, c, ranges[i]) for i, c in enumerate(meta["clips"]))
     try:
-        with np.load(path, allow_pickle=False) as z:
-            if "format" not in z.files or str(z["format"]) != MODEL_FORMAT:
-                found = str(z["format"]) if "format" in z.files else "no 'format' key"
-                raise FileFormatError(f"not an rtedit model ({found}; expected {MODEL_FORMAT!r})", path)
-            meta = json.loads(str(z["meta"]))
-            reference = unpack("reference_", z, path) if "reference_kind" in z.files else None
-            clips = tuple(PreparedClip(unpack(f"clip{i}_original_", z, path), unpack(f"clip{i}_motion_", z, path),
-                                       c["start"], c["stop"], z[f"clip{i}_turned_by"], c["per_frame_facing"])
-                          for i, c in enumerate(meta["clips"]))
-            fd = FeatureData(z["x"], meta["representation"], reference, tuple(tuple(r) for r in meta["frame_ranges"]),
-                             tuple(meta["names"]), clips)
-            model = MotionICA(**meta["params"])
-            model.mean_, model.mixing_, model.sources_ = z["mean"], z["mixing"], z["sources"]
-            model.explained_variance_ = z["explained_variance"]
-    except (OSError, zipfile.BadZipFile, EOFError) as e:
-        raise FileFormatError(f"not a readable model file ({e})", path) from None
-    except (KeyError, ValueError, TypeError) as e:
-        if isinstance(e, FileFormatError):
-            raise
-        raise FileFormatError(f"model file is incomplete or malformed ({e})", path) from None
-    model.n_iter_, model.converged_, model.retries_ = meta["n_iter"], meta["converged"], meta["retries"]
+        fd = FeatureData(x, representation, reference, ranges, tuple(meta["names"]), clips)
+    except MotionError as e:
+        z.fail("x", str(e))
+    model = MotionICA(**meta["params"])
+    model.mean_, model.mixing_, model.sources_, model.explained_variance_ = mean, mixing, sources, explained
+    model.n_iter_, model.converged_, model.retries_ = meta["n_iter"], meta["converged"], list(meta["retries"])
     model.data_ = fd
     model._unmixing = None
     return model
+
+
+MAX_VALUE = MAX_POSITION   # features, mixing and sources; beyond this reconstructions overflow
+
+
+def _meta(z) -> dict:
+    """The ``meta`` entry, every field checked (errors say ``key 'meta' field ...``)."""
+    meta = z.json("meta")
+
+    def fail(field, message):
+        z.fail("meta", f"{field} {message}")
+
+    def need(d, field, where, check, what):
+        if field not in d:
+            fail(f"{where}{field}", "is missing")
+        if not check(d[field]):
+            fail(f"{where}{field}", f"must be {what}, not {str(d[field])[:60]}")
+        return d[field]
+
+    if not isinstance(meta, dict):
+        z.fail("meta", "must be a JSON object")
+    params = need(meta, "params", "", lambda v: isinstance(v, dict), "an object")
+    unknown = sorted(set(params) - set(MotionICA().get_params()))
+    if unknown:
+        fail(f"params.{unknown[0]}", "is not a MotionICA parameter")
+    checks = {"n_components": (lambda v: v is None or (_int(v) and 1 <= v < 2 ** 31), "null or a whole number >= 1"),
+              "variance": (lambda v: _num(v) and 0 < v <= 1, "a number in (0, 1]"),
+              "representation": (lambda v: v in REPRESENTATIONS, f"one of {', '.join(REPRESENTATIONS)}"),
+              "random_state": (lambda v: _int(v) and 0 <= v < 2 ** 32, "a whole number 0 .. 2**32 - 1"),
+              "max_iter": (lambda v: _int(v) and 1 <= v < 2 ** 31, "a whole number >= 1"),
+              "tol": (lambda v: _num(v) and v > 0, "a positive number")}
+    for field in params:
+        check, what = checks[field]
+        need(params, field, "params.", check, what)
+    need(meta, "n_iter", "", lambda v: _int(v) and v >= 0, "a whole number >= 0")
+    need(meta, "converged", "", lambda v: isinstance(v, bool), "true or false")
+    need(meta, "retries", "", lambda v: isinstance(v, list) and all(isinstance(r, str) for r in v), "a list of text")
+    need(meta, "representation", "", lambda v: v in REPRESENTATIONS or v in ("markers", "raw"),
+         f"one of {', '.join(REPRESENTATIONS)}, markers, raw")
+    need(meta, "frame_ranges", "", lambda v: isinstance(v, list) and v and all(
+        isinstance(r, list) and len(r) == 2 and _int(r[0]) and _int(r[1]) and 0 <= r[0] < r[1] for r in v),
+        "a list of [start, stop] with 0 <= start < stop")
+    need(meta, "names", "", lambda v: isinstance(v, list) and all(isinstance(s, str) for s in v), "a list of text")
+    clips = need(meta, "clips", "", lambda v: isinstance(v, list) and all(isinstance(c, dict) for c in v),
+                 "a list of objects")
+    for i, c in enumerate(clips):
+        need(c, "start", f"clips[{i}].", lambda v: _int(v) and v >= 0, "a whole number >= 0")
+        need(c, "stop", f"clips[{i}].", lambda v: _int(v) and v > c["start"], "a whole number above start")
+        need(c, "per_frame_facing", f"clips[{i}].", lambda v: isinstance(v, bool), "true or false")
+    return meta
+
+
+def _int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _num(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_reference(z, reference, representation: str, n: int, dims: int) -> None:
+    """The reference motion must be what the columns of ``x`` decode against."""
+    if representation == "raw":
+        return
+    if reference is None:
+        z.fail("reference_kind", f"is missing: a {representation!r} model decodes against its reference motion")
+    key = "reference_rotations" if isinstance(reference, Motion) else "reference_positions"
+    if (representation == "markers") != isinstance(reference, PointMotion):
+        z.fail("reference_kind", f"is {'points' if isinstance(reference, PointMotion) else 'skeleton'}, which a "
+                                 f"{representation!r} model cannot decode against")
+    if reference.n_frames != n:
+        z.fail(key, f"has {reference.n_frames} frames but key 'x' has {n} rows")
+    if isinstance(reference, PointMotion):
+        want = reference.n_points * 3
+    else:
+        want = representations.get(representation).encode(reference.frames(0, 1)).shape[1]
+    if want != dims:
+        z.fail(key, f"gives {want} {representation} columns but key 'x' has {dims}")
+
+
+def _clip(z, i: int, c: dict, frame_range: tuple) -> PreparedClip:
+    original, motion = unpack(f"clip{i}_original_", z), unpack(f"clip{i}_motion_", z)
+    for what, m in (("original", original), ("motion", motion)):
+        if not isinstance(m, Motion):
+            z.fail(f"clip{i}_{what}_kind", "must be 'skeleton': joined clips are skeletal")
+    rows = frame_range[1] - frame_range[0]
+    if motion.n_frames != rows:
+        z.fail(f"clip{i}_motion_rotations", f"has {motion.n_frames} frames but key 'meta' frame_ranges[{i}] "
+                                            f"holds {rows}")
+    if c["stop"] > original.n_frames:
+        z.fail("meta", f"clips[{i}].stop = {c['stop']} is past the {original.n_frames} frames of "
+                       f"key 'clip{i}_original_rotations'")
+    turned = z.floats(f"clip{i}_turned_by", (motion.n_frames,), f"({motion.n_frames},) like the clip's frames",
+                      limit=MAX_VALUE)
+    return PreparedClip(original, motion, c["start"], c["stop"], turned, c["per_frame_facing"])

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import os
-import zipfile
 
 import numpy as np
 
@@ -19,39 +18,16 @@ def read_npz_points(path: str) -> PointMotion:
     """Read an NPZ with ``positions`` (frames, points, 3) and ``fps``.
 
     Optional keys: ``names``, ``regions`` (a JSON object as a string),
-    ``units``, ``kind``. Loaded with ``allow_pickle=False``.
+    ``units``, ``kind``. Read without pickle; every error names the key (or
+    the byte of the zip archive) at fault.
     """
-    import json
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-        raise PointFileError(f"not a readable NPZ file ({e})", path) from None
-    fmt = str(data["format"]) if "format" in data else POINTS_FORMAT
+    from rtedit.io.npz_motion import points_from, read_npz
+    z = read_npz(path, PointFileError)
+    fmt = z.text("format") if "format" in z else POINTS_FORMAT
     if fmt != POINTS_FORMAT:
-        raise PointFileError(f"NPZ holds {fmt!r}, not point data ({POINTS_FORMAT!r})", path)
-    if "positions" not in data:
-        raise PointFileError("NPZ has no 'positions' array (frames, points, 3)", path)
-    pos = data["positions"]
-    if pos.ndim != 3 or pos.shape[2] != 3 or not np.issubdtype(pos.dtype, np.number):
-        raise PointFileError(f"'positions' must be numbers of shape (frames, points, 3), got {pos.shape}", path)
-    if "fps" not in data:
-        raise PointFileError("NPZ has no 'fps' (frames per second)", path)
-    fps = float(data["fps"])
-    if not (math.isfinite(fps) and fps > 0):
-        raise PointFileError(f"'fps' must be positive, got {fps}", path)
-    regions = {}
-    if "regions" in data:
-        try:
-            regions = json.loads(str(data["regions"]))
-        except ValueError as e:
-            raise PointFileError(f"'regions' is not a JSON object: {e}", path) from None
-    names = tuple(str(n) for n in data["names"]) if "names" in data else None
-    try:
-        return PointMotion(pos, fps, names, regions, str(data.get("units", "unknown")),
-                           str(data.get("kind", "markers")))
-    except ValueError as e:
-        raise PointFileError(str(e), path) from None
+        z.fail("format", f"is {fmt[:40]!r}, not point data ({POINTS_FORMAT!r})")
+    z.read_as(POINTS_FORMAT)
+    return points_from(z)
 
 
 def write_npz_points(points: PointMotion, path: str, *, force: bool = False, inputs: tuple = ()) -> None:
@@ -127,57 +103,115 @@ def read_c3d(path: str) -> PointMotion:
 
 
 def read_trc(path: str) -> PointMotion:
-    """Read a TRC marker file (tab-separated text, OpenSim / Motion Analysis style)."""
+    """Read a TRC marker file (tab-separated text, OpenSim / Motion Analysis style).
+
+    Every problem raises :class:`PointFileError` with ``path:line:col``.
+    Empty coordinates are gaps (NaN); coordinates must be finite and within
+    :data:`rtedit.io.bvh_reader.MAX_POSITION`.
+    """
+    from rtedit.io.bvh_reader import FPS_RANGE, MAX_POSITION
     try:
-        with open(path, "r", encoding="utf-8", errors="strict") as f:
-            lines = f.read().replace("\r\n", "\n").split("\n")
-    except UnicodeDecodeError:
-        raise PointFileError("bytes that are not text: this is not a TRC file", path, 1, 1) from None
+        with open(path, "rb") as f:
+            data = f.read()
     except OSError as e:
         raise PointFileError(f"cannot read file: {e.strerror}", path) from None
-    if len(lines) < 5 or not lines[0].startswith("PathFileType"):
-        raise PointFileError("expected 'PathFileType' on the first line of a TRC file", path, 1, 1)
-    keys = lines[1].split("\t")
+    lines = _text_lines(data, path, "TRC").split("\n")
+
+    def fail(message, line, col=1):
+        raise PointFileError(message, path, line, col)
+
+    if not lines[0].startswith("PathFileType"):
+        fail("expected 'PathFileType' on the first line of a TRC file", 1, 1)
+    if len(lines) < 5:
+        fail(f"the file ends on line {len(lines)}: a TRC file has five header lines", len(lines),
+             len(lines[-1]) + 1)
+    keys = [k.strip() for k in lines[1].split("\t")]
     vals = lines[2].split("\t")
     if len(keys) != len(vals):
-        raise PointFileError(f"header names {len(keys)} fields but line 3 has {len(vals)} values", path, 3, 1)
-    header = {k.strip(): v.strip() for k, v in zip(keys, vals)}
+        fail(f"line 2 names {len(keys)} header fields but line 3 has {len(vals)} values", 3,
+             _col(vals, min(len(keys), len(vals))))
+    header = {k: (v.strip(), _col(vals, i)) for i, (k, v) in enumerate(zip(keys, vals))}
+    rate_key = "DataRate" if "DataRate" in header else "CameraRate"
+    for key in (rate_key, "NumFrames", "NumMarkers"):
+        if key not in header:
+            fail(f"the TRC header has no {key!r} field", 2, 1)
+    text, col = header[rate_key]
     try:
-        fps = float(header.get("DataRate") or header["CameraRate"])
-        n_markers = int(header["NumMarkers"])
-        n_frames = int(header["NumFrames"])
-    except (KeyError, ValueError) as e:
-        raise PointFileError(f"TRC header lacks or garbles {e}", path, 3, 1) from None
-    units = header.get("Units", "unknown")
-    names = [n.strip() for n in lines[3].split("\t")[2:] if n.strip()]
+        fps = float(text)
+    except ValueError:
+        fail(f"{rate_key} must be a number, found {text[:40]!r}", 3, col)
+    if not (math.isfinite(fps) and FPS_RANGE[0] <= fps <= FPS_RANGE[1]):
+        fail(f"{rate_key} {text[:40]} is not a frame rate rtedit reads ({FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} "
+             "frames per second)", 3, col)
+    counts = {}
+    for key, least in (("NumFrames", 1), ("NumMarkers", 0)):
+        text, col = header[key]
+        if not text.isascii() or not text.isdigit() or len(text) > 12 or int(text) < least:
+            fail(f"{key} must be a whole number >= {least}, found {text[:40]!r}", 3, col)
+        counts[key] = int(text)
+    n_frames, n_markers = counts["NumFrames"], counts["NumMarkers"]
+    units = header.get("Units", ("unknown", 1))[0] or "unknown"
+    name_fields = lines[3].split("\t")
+    names = [n.strip() for n in name_fields[2:] if n.strip()]
     if len(names) != n_markers:
-        raise PointFileError(f"NumMarkers says {n_markers} but line 4 names {len(names)} markers", path, 4, 1)
-    rows = []
+        extra = [i for i, n in enumerate(name_fields) if i >= 2 and n.strip()]
+        col = _col(name_fields, extra[n_markers]) if len(names) > n_markers else len(lines[3]) + 1
+        fail(f"NumMarkers says {n_markers} but line 4 names {len(names)} markers", 4, col)
     first = 5 if lines[4].strip() == "" or lines[4].lstrip().startswith("X1") or "\tX1" in lines[4] else 4
+    rows = []
+    width = 3 * n_markers
     for i in range(first, len(lines)):
-        if not lines[i].strip():
+        line = lines[i]
+        if not line.strip():
             continue
-        fields = lines[i].split("\t")
+        if len(rows) == n_frames:
+            fail(f"NumFrames says {n_frames} but the file has more frame lines", i + 1, 1)
+        fields = line.split("\t")
         values = []
         col = 1
-        for k, fstr in enumerate(fields[2: 2 + 3 * n_markers]):
-            col = len("\t".join(fields[: 2 + k])) + 2
-            if fstr.strip() == "":
+        for k, field in enumerate(fields[: 2 + width]):
+            if k >= 2 and not field.strip():
                 values.append(math.nan)
-                continue
-            try:
-                v = float(fstr)
-            except ValueError:
-                raise PointFileError(f"expected a number, found {fstr!r}", path, i + 1, col) from None
-            if math.isinf(v):
-                raise PointFileError(f"coordinates must be finite, found {fstr!r}", path, i + 1, col)
-            values.append(v)
-        values += [math.nan] * (3 * n_markers - len(values))
+            else:
+                try:
+                    v = float(field)
+                except ValueError:
+                    what = ("the frame number", "the time")[k] if k < 2 else "a coordinate"
+                    fail(f"expected a number ({what}), found {field[:40]!r}", i + 1, col)
+                gap = k >= 2 and math.isnan(v)
+                if not (gap or abs(v) <= MAX_POSITION):
+                    fail(f"{'a coordinate' if k >= 2 else ('the frame number', 'the time')[k]} must be finite "
+                         f"and within {MAX_POSITION:g}, found {field[:40]!r}", i + 1, col)
+                if k >= 2:
+                    values.append(v)
+            col += len(field) + 1
+        values += [math.nan] * (width - len(values))
         rows.append(values)
     if len(rows) != n_frames:
-        raise PointFileError(f"NumFrames says {n_frames} but the file has {len(rows)} frame lines", path, 3, 1)
+        fail(f"NumFrames says {n_frames} but the file has {len(rows)} frame lines", 3, header["NumFrames"][1])
     pos = np.array(rows, dtype=np.float64).reshape(n_frames, n_markers, 3)
     return PointMotion(pos, fps, tuple(names), {}, units, "markers")
+
+
+def _col(fields: list, index: int) -> int:
+    """1-based column where tab-separated field ``index`` starts."""
+    return sum(len(f) + 1 for f in fields[:index]) + 1
+
+
+def _text_lines(data: bytes, path: str, what: str) -> str:
+    """UTF-8 text with LF line ends, or :class:`PointFileError` at the line and column of the first bad byte."""
+    bad = data.find(b"\x00")
+    try:
+        text = data.decode("utf-8") if bad < 0 else None
+    except UnicodeDecodeError as e:
+        bad = e.start
+        text = None
+    if text is None:
+        line = data.count(b"\n", 0, bad) + 1
+        col = bad - (data.rfind(b"\n", 0, bad) + 1) + 1
+        kind = "a NUL byte" if data[bad] == 0 else "not UTF-8"
+        raise PointFileError(f"bytes that are not text ({kind}): this is not a {what} file", path, line, col)
+    return text.replace("\r\n", "\n")
 
 
 def write_trc(points: PointMotion, path: str, *, force: bool = False, inputs: tuple = ()) -> None:
