@@ -21,7 +21,19 @@ FACINGS = ("auto", "clip", "frame", "none")
 
 
 class SettingsError(RteditError):
-    """A settings value is missing, of the wrong type or out of range."""
+    """A settings value is missing, of the wrong type or out of range.
+
+    Attributes
+    ----------
+    key : tuple of str and int
+        Where in the settings' JSON form the value is (``("prepare",
+        "frames", 0)``); for an unknown setting, that setting's own name is
+        last. A project file turns it into a line and column.
+    """
+
+    def __init__(self, message: str, key: tuple = ()):
+        super().__init__(message)
+        self.key = tuple(key)
 
 
 @dataclass(frozen=True)
@@ -143,28 +155,29 @@ class Settings:
             Naming the key, for an unknown key, a value of the wrong type or
             one out of range.
         """
-        d = dict(_mapping(d, "settings"))
+        d = dict(_mapping(d, ()))
         parts = {}
         for key, kind in (("prepare", Preparation), ("decomposition", Decomposition), ("post", PostOptions),
                           ("playback", Playback)):
-            parts[key] = _dataclass_from(kind, d.pop(key, {}), key)
+            parts[key] = _dataclass_from(kind, d.pop(key, {}), (key,))
         prep = parts["prepare"]
-        parts["prepare"] = replace(prep, frames=tuple(_range(r, f"prepare.frames[{i}]", optional=True)
-                                                      for i, r in enumerate(_list(prep.frames, "prepare.frames"))))
+        parts["prepare"] = replace(prep, frames=tuple(
+            _range(r, ("prepare", "frames", i), optional=True)
+            for i, r in enumerate(_list(prep.frames, ("prepare", "frames")))))
         loop = parts["playback"].loop
-        parts["playback"] = replace(parts["playback"], loop=_range(loop, "playback.loop", optional=True))
+        parts["playback"] = replace(parts["playback"], loop=_range(loop, ("playback", "loop"), optional=True))
         transfer = d.pop("transfer", None)
         if transfer is not None:
-            try:
-                transfer = TransferSpec.from_dict(dict(_mapping(transfer, "transfer")))
-            except TypeError as e:
-                raise SettingsError(f"transfer: {e}") from None
-        names = _mapping(d.pop("component_names", {}), "component_names")
-        try:
-            names = tuple(sorted((int(i), str(n)) for i, n in names.items()))
-        except ValueError:
-            raise SettingsError("component_names: keys must be component numbers (from 0)") from None
-        scalars = _dataclass_from(cls, d, "settings", allowed={"pure", "output_clip"})
+            transfer = _transfer(transfer)
+        names = _mapping(d.pop("component_names", {}), ("component_names",))
+        for i, n in names.items():
+            if not (i.isascii() and i.isdigit() and len(i) < 10):
+                raise SettingsError(f"component_names: keys must be component numbers (from 0), not {i[:40]!r}",
+                                    ("component_names", i))
+            if not isinstance(n, str):
+                raise SettingsError(f"component_names.{i} must be str, not {n!r}", ("component_names", i))
+        names = tuple(sorted((int(i), n) for i, n in names.items()))
+        scalars = _dataclass_from(cls, d, (), allowed={"pure", "output_clip"})
         out = cls(transfer=transfer, component_names=names, pure=scalars.pure, output_clip=scalars.output_clip,
                   **parts)
         out.check()
@@ -174,69 +187,124 @@ class Settings:
         """Raise :class:`SettingsError` for a value out of range."""
         prep, dec, post, play = self.prepare, self.decomposition, self.post, self.playback
         if prep.facing not in FACINGS:
-            raise SettingsError(f"prepare.facing must be one of {', '.join(FACINGS)}, not {prep.facing!r}")
+            raise SettingsError(f"prepare.facing must be one of {', '.join(FACINGS)}, not {prep.facing!r}",
+                                ("prepare", "facing"))
         if dec.n_components is not None and (not isinstance(dec.n_components, int) or dec.n_components < 1):
-            raise SettingsError(f"decomposition.n_components must be a whole number >= 1, not {dec.n_components!r}")
+            raise SettingsError(f"decomposition.n_components must be a whole number >= 1, not {dec.n_components!r}",
+                                ("decomposition", "n_components"))
         if not (isinstance(dec.variance, (int, float)) and 0 < dec.variance <= 1):
-            raise SettingsError(f"decomposition.variance must be in (0, 1], not {dec.variance!r}")
+            raise SettingsError(f"decomposition.variance must be in (0, 1], not {dec.variance!r}",
+                                ("decomposition", "variance"))
         if dec.representation not in REPRESENTATIONS:
             raise SettingsError(f"decomposition.representation must be one of {', '.join(REPRESENTATIONS)}, "
-                                f"not {dec.representation!r}")
+                                f"not {dec.representation!r}", ("decomposition", "representation"))
+        if not (isinstance(dec.seed, int) and not isinstance(dec.seed, bool) and 0 <= dec.seed < 2 ** 32):
+            raise SettingsError(f"decomposition.seed must be a whole number 0 .. 2**32 - 1, not {dec.seed!r}",
+                                ("decomposition", "seed"))
         if not (_finite(post.cutoff) and post.cutoff > 0):
-            raise SettingsError(f"post.cutoff must be a positive number of Hz, not {post.cutoff!r}")
+            raise SettingsError(f"post.cutoff must be a positive number of Hz, not {post.cutoff!r}", ("post", "cutoff"))
         if not (_finite(play.speed) and play.speed > 0):
-            raise SettingsError(f"playback.speed must be positive, not {play.speed!r}")
-        if self.transfer is not None and not _finite(self.transfer.amount):
-            raise SettingsError(f"transfer.amount must be a finite number, not {self.transfer.amount!r}")
+            raise SettingsError(f"playback.speed must be positive, not {play.speed!r}", ("playback", "speed"))
+        if self.transfer is not None:
+            _check_transfer(self.transfer)
         if not isinstance(self.output_clip, int) or self.output_clip < 0:
-            raise SettingsError(f"output_clip must be a whole number >= 0, not {self.output_clip!r}")
+            raise SettingsError(f"output_clip must be a whole number >= 0, not {self.output_clip!r}", ("output_clip",))
 
 
 def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _mapping(value, where: str) -> dict:
+def _name(key: tuple) -> str:
+    """``("prepare", "frames", 0)`` -> ``prepare.frames[0]`` (the root is ``settings``)."""
+    out = ""
+    for k in key:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out or "settings"
+
+
+def _shown(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _mapping(value, key: tuple) -> dict:
     if not isinstance(value, dict):
-        raise SettingsError(f"{where} must be an object, not {type(value).__name__}")
+        raise SettingsError(f"{_name(key)} must be an object, not {type(value).__name__}", key)
     return value
 
 
-def _list(value, where: str) -> list:
+def _list(value, key: tuple) -> list:
     if value is None:
         return []
     if not isinstance(value, (list, tuple)):
-        raise SettingsError(f"{where} must be a list, not {type(value).__name__}")
+        raise SettingsError(f"{_name(key)} must be a list, not {type(value).__name__}", key)
     return list(value)
 
 
-def _range(value, where: str, *, optional: bool):
+def _range(value, key: tuple, *, optional: bool):
     if value is None and optional:
         return None
     if (not isinstance(value, (list, tuple)) or len(value) != 2
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
-        raise SettingsError(f"{where} must be [start, stop] in whole frames, not {value!r}")
+        raise SettingsError(f"{_name(key)} must be [start, stop] in whole frames, not {_shown(value)}", key)
     if not 0 <= value[0] < value[1]:
-        raise SettingsError(f"{where} must have 0 <= start < stop, not {list(value)}")
+        raise SettingsError(f"{_name(key)} must have 0 <= start < stop, not {list(value)}", key)
     return tuple(value)
 
 
 _TYPES = {bool: (bool,), int: (int,), float: (int, float), str: (str,)}
 
 
-def _dataclass_from(kind, d, where: str, allowed: set | None = None):
+def _dataclass_from(kind, d, key: tuple, allowed: set | None = None):
     """``kind(**d)`` with each key known and each scalar of its field's type."""
-    d = _mapping(d, where)
+    d = _mapping(d, key)
     known = {f.name: f for f in fields(kind)}
     names = set(known) if allowed is None else allowed
     unknown = sorted(set(d) - names)
     if unknown:
-        raise SettingsError(f"{where}: unknown setting {unknown[0]!r} (known: {', '.join(sorted(names))})")
-    for key, value in d.items():
-        want = _TYPES.get(_field_type(known[key]))
+        raise SettingsError(f"{_name(key)}: unknown setting {unknown[0]!r} (known: {', '.join(sorted(names))})",
+                            key + (unknown[0],))
+    for k, value in d.items():
+        want = _TYPES.get(_field_type(known[k]))
         if want and value is not None and (not isinstance(value, want) or (bool not in want and isinstance(value, bool))):
-            raise SettingsError(f"{where}.{key} must be {want[-1].__name__}, not {value!r}")
+            raise SettingsError(f"{_name(key + (k,))} must be {want[-1].__name__}, not {_shown(value)}", key + (k,))
     return kind(**{k: v for k, v in d.items() if k in names})
+
+
+def _transfer(value) -> TransferSpec:
+    """A :class:`TransferSpec` from its JSON form, each field's type checked."""
+    d = dict(_mapping(value, ("transfer",)))
+    known = {f.name for f in fields(TransferSpec)}
+    unknown = sorted(set(d) - known)
+    if unknown:
+        raise SettingsError(f"transfer: unknown setting {unknown[0]!r} (known: {', '.join(sorted(known))})",
+                            ("transfer", unknown[0]))
+    components = d.get("components", "auto")
+    if components != "auto" and not (isinstance(components, (list, tuple)) and all(
+            isinstance(c, int) and not isinstance(c, bool) and c >= 0 for c in components)):
+        raise SettingsError(f"transfer.components must be 'auto' or a list of component numbers (from 0), "
+                            f"not {_shown(components)}", ("transfer", "components"))
+    for k, kinds, what in (("align_dof", (str,), "str"), ("timing", (str,), "str"), ("amount", (int, float), "float"),
+                           ("fade", (int, float), "float"), ("band", (int,), "int or null")):
+        v = d.get(k)
+        if v is not None and (not isinstance(v, kinds) or isinstance(v, bool)):
+            raise SettingsError(f"transfer.{k} must be {what}, not {_shown(v)}", ("transfer", k))
+    if d.get("frames") is not None:
+        d["frames"] = _range(d["frames"], ("transfer", "frames"), optional=False)
+    return TransferSpec.from_dict(d)
+
+
+def _check_transfer(t: TransferSpec) -> None:
+    if not _finite(t.amount):
+        raise SettingsError(f"transfer.amount must be a finite number, not {t.amount!r}", ("transfer", "amount"))
+    if t.timing not in ("base", "style"):
+        raise SettingsError(f"transfer.timing must be 'base' or 'style', not {_shown(t.timing)}", ("transfer", "timing"))
+    if not (_finite(t.fade) and t.fade >= 0):
+        raise SettingsError(f"transfer.fade must be a number of seconds >= 0, not {t.fade!r}", ("transfer", "fade"))
+    if t.band is not None and not (isinstance(t.band, int) and t.band >= 1):
+        raise SettingsError(f"transfer.band must be a whole number of frames >= 1 or null, not {t.band!r}",
+                            ("transfer", "band"))
 
 
 def _field_type(f):
