@@ -72,6 +72,10 @@ class UiState:
     draw_views: bool = True                # off only to measure the interface's own cost
     probe: dict = field(default_factory=dict)  # GL-thread read-backs for GUI tests
     views: object = None                   # ViewTargets, once the GL context exists
+    timeline_view: tuple | None = None     # frames (start, stop) the Timeline shows; None: the whole joined timeline
+    timeline_drag: str = ""                # what the mouse drag on the Timeline does: scrub, pan or overview
+    curves_scrub: bool = False             # a left drag in the Curves plot is moving the playhead
+    curves_cache: object = None            # the Curves panel's edited sources and decimated lines
 
     def fps(self) -> float:
         t = self.fps_times

@@ -1,13 +1,82 @@
-"""Curves: the sources u_i(t) over the joined timeline, the clips as bands (Fig. 3), the edit range."""
+"""Curves: each component's edited curve ``c_i = w_i u_i' + o_i`` beside its unedited ``u_i(t)``.
+
+Over the joined timeline, with the clips as bands (Fig. 3), the edit range
+and the playhead. The selected component is drawn thicker and brighter and
+the others dimmed. A click or left drag moves the playhead (in the base
+clip); the wheel zooms, a right drag pans, *fit* shows everything. Lines
+are decimated for display (:mod:`rtedit.app.plot_decimation`): at most two
+points a pixel column of the visible range, exact when they are few.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 
+from rtedit.app.plot_decimation import minmax_columns
 from rtedit.app.session import Session
 from rtedit.app.ui_state import UiState
+from rtedit.errors import RteditError
 
 CLIP_TINTS = (0x38E0904A, 0x3850C060)  # ImGui ABGR: blue, green, at 22 % opacity
+MIN_SPAN = 10.0                         # frames: the closest zoom
+DIM, UNEDITED = 0.3, 0.45               # alpha of unselected curves while one is selected; of an unedited curve
+
+
+@dataclass
+class CurvesCache:
+    """What the panel keeps between frames.
+
+    Attributes
+    ----------
+    key : tuple
+        What ``sources`` were computed for: the model and the edit records.
+    sources : ndarray of shape (n_frames, 2 k)
+        ``u`` beside ``u'`` (the sources after the records, before the live
+        weights and offsets).
+    groups : list of list of int
+        Model components of each shown component (grid cell).
+    computed : int
+        How often ``sources`` were computed (tests check it does not happen every frame).
+    lines_key : tuple
+        The visible range and pixel width ``xs, ys`` were decimated for.
+    xs, ys : ndarray of shape (m, 2 k)
+    fit : bool
+        Show the whole timeline on the next frame.
+    """
+
+    key: tuple = ()
+    sources: np.ndarray | None = None
+    groups: list | None = None
+    computed: int = 0
+    lines_key: tuple = ()
+    xs: np.ndarray | None = None
+    ys: np.ndarray | None = None
+    fit: bool = False
+
+
+def edited_sources(session: Session, cache: CurvesCache) -> CurvesCache:
+    """``u`` and ``u'`` of the current state, recomputed only when the model or the records change.
+
+    The live weights and offsets (slider drags) are applied when drawing, so
+    a drag costs no replay.
+    """
+    s = session
+    model = s.results.model
+    key = (id(model), s.state.records)
+    if cache.key == key:
+        return cache
+    u = model.sources_
+    try:
+        result = s.edited(replace(s.state, weights=(), offsets=()))
+        u_edited, groups = result.sources, result.groups.components
+    except RteditError:  # a record that no longer applies: shown unedited (the Errors panel has the reason)
+        u_edited, groups = u, [[i] for i in range(u.shape[1])]
+    cache.key, cache.groups, cache.computed = key, groups, cache.computed + 1
+    cache.sources = np.ascontiguousarray(np.concatenate([u, u_edited], axis=1), dtype=np.float64)
+    cache.lines_key = ()
+    return cache
 
 
 def draw(session: Session, ui: UiState) -> None:
@@ -16,32 +85,119 @@ def draw(session: Session, ui: UiState) -> None:
     model = s.results.model
     if model is None:
         return
-    u = model.sources_
+    cache = ui.curves_cache = edited_sources(s, ui.curves_cache or CurvesCache())
+    fd = model.data_
+    n = cache.sources.shape[0]
     avail = imgui.get_content_region_avail()
-    if implot.begin_plot("components u_i(t)", imgui.ImVec2(avail.x, max(avail.y - 28, 80))):
-        implot.setup_axes("frame", "u")
+    inputs = implot.get_input_map()
+    saved = inputs.pan, inputs.fit
+    inputs.pan, inputs.fit = imgui.MouseButton_.right, imgui.MouseButton_.middle  # the left button scrubs
+    flags = implot.Flags_.no_box_select.value | implot.Flags_.no_menus.value
+    if implot.begin_plot("components u_i(t)", imgui.ImVec2(avail.x, max(avail.y - 28, 80)), flags):
+        last = float(max(n - 1, 1))
+        implot.setup_axes("frame", "u", 0, implot.AxisFlags_.auto_fit.value | implot.AxisFlags_.range_fit.value)
+        implot.setup_axis_limits(implot.ImAxis_.x1, 0.0, last,
+                                 implot.Cond_.always.value if cache.fit else implot.Cond_.once.value)
+        implot.setup_axis_limits_constraints(implot.ImAxis_.x1, 0.0, last)
+        implot.setup_axis_zoom_constraints(implot.ImAxis_.x1, min(MIN_SPAN, last), last)
         implot.setup_legend(implot.Location_.east, implot.LegendFlags_.outside.value)
-        _shade_clips(implot, model.data_, ui)
-        for i in range(u.shape[1]):
-            implot.plot_line(f"u{i + 1}", np.ascontiguousarray(u[:, i]))
-        implot.plot_inf_lines("playhead", np.array([ui.playback.time * model.data_.fps]))
+        cache.fit = False
+        _shade_clips(implot, fd, ui)
+        limits = implot.get_plot_limits()
+        columns = max(int(implot.get_plot_size().x), 1)
+        view = (limits.x.min, limits.x.max)
+        lines_key = (cache.key, view, columns)
+        if cache.lines_key != lines_key:
+            cache.xs, cache.ys = minmax_columns(cache.sources, *view, columns)
+            cache.lines_key = lines_key
+        selected = _selected(cache, ui)
+        _plot_lines(implot, s, cache, selected, ui, view, columns)
+        base = fd.frame_ranges[0]
+        playhead = base[0] + ui.playback.time * fd.fps
+        implot.plot_inf_lines("playhead", np.array([playhead]),
+                              implot.Spec(line_color=imgui.ImVec4(1, 1, 1, 0.9), line_weight=1.5,
+                                          flags=implot.ItemFlags_.no_legend.value))
+        on_line = False
         if ui.range is not None:
             a, b = ui.range
-            ch_a, a = _drag_x(implot, 1, float(a))
-            ch_b, b = _drag_x(implot, 2, float(b))
+            ch_a, a, hover_a = _drag_x(implot, 1, float(a))
+            ch_b, b, hover_b = _drag_x(implot, 2, float(b))
+            on_line = hover_a or hover_b
             if ch_a or ch_b:
-                lo, hi = sorted((int(round(a)), int(round(b))))
+                lo, hi = sorted((round(a), round(b)))
                 ui.range = (max(0, lo), max(lo + 1, hi))
+        _scrub(implot, imgui, ui, base, fd.fps, on_line)
+        if ui.probe.get("enabled"):
+            ui.probe["curves"]["playhead_px"] = implot.plot_to_pixels(playhead, 0.0).x
         implot.end_plot()
+    inputs.pan, inputs.fit = saved
+    if imgui.button("fit"):
+        cache.fit = True
+    imgui.same_line()
     use, _ = imgui.checkbox("limit edits to a frame range (drag the two lines)", ui.range is not None)
     if use and ui.range is None:
-        a0, a1 = model.data_.frame_ranges[0]
+        a0, a1 = fd.frame_ranges[0]
         ui.range = (a0 + (a1 - a0) // 4, a0 + 3 * (a1 - a0) // 4)
     elif not use and imgui.is_item_clicked():
         ui.range = None
-    if ui.range is not None:
-        imgui.same_line()
-        imgui.text(f"{ui.range[0]}:{ui.range[1]}")
+    imgui.same_line()
+    imgui.text_disabled(("" if ui.range is None else f"{ui.range[0]}:{ui.range[1]}   ") +
+                        "faint: unedited u_i, solid: edited w u_i' + o   click or drag: playhead   "
+                        "wheel: zoom   right drag: pan")
+
+
+def _selected(cache: CurvesCache, ui: UiState) -> list[int]:
+    """Model components of the selected grid cell."""
+    groups = cache.groups or []
+    return groups[ui.selected] if ui.selected is not None and 0 <= ui.selected < len(groups) else []
+
+
+def _plot_lines(implot, session: Session, cache: CurvesCache, selected: list[int], ui: UiState, view, columns) -> None:
+    """Per component its unedited curve (faint) and its edited one, the selected ones highlighted."""
+    from imgui_bundle import imgui
+    k = cache.sources.shape[1] // 2
+    st = session.state
+    w = np.asarray(st.weights, dtype=np.float64) if len(st.weights) == k else np.ones(k)
+    o = np.asarray(st.offsets, dtype=np.float64) if len(st.offsets) == k else np.zeros(k)
+    probe = ui.probe.get("enabled")
+    lines = []
+    for i in range(k):
+        c = implot.get_colormap_color(i)
+        strong = not selected or i in selected
+        bright = 0.35 if selected and i in selected else 0.0  # towards white
+        rgb = [v + (1.0 - v) * bright for v in (c.x, c.y, c.z)]
+        thick = 3.0 if selected and i in selected else 1.5
+        for kind, column, alpha, weight in (
+                ("original", i, UNEDITED if strong else DIM * UNEDITED, 1.0),
+                ("edited", k + i, 1.0 if strong else DIM, thick)):
+            xs = np.ascontiguousarray(cache.xs[:, column])
+            ys = cache.ys[:, column]
+            if kind == "edited":
+                ys = w[i] * ys + o[i]
+            ys = np.ascontiguousarray(ys)
+            colour = imgui.ImVec4(*rgb, alpha)
+            implot.plot_line(f"u{i + 1}", xs, ys, implot.Spec(line_color=colour, line_weight=weight))
+            if probe:
+                lines.append({"component": i, "kind": kind, "colour": (*rgb, alpha), "weight": weight,
+                              "xs": xs, "ys": ys})
+    if probe:
+        ui.probe["curves"] = {"lines": lines, "view": view, "columns": columns, "selected": list(selected),
+                              "edited_computed": cache.computed}
+
+
+def _scrub(implot, imgui, ui: UiState, base, fps: float, on_line: bool) -> None:
+    """A click or a left drag in the plot puts the playhead there (clamped to the base clip)."""
+    left = imgui.MouseButton_.left
+    if implot.is_plot_hovered() and imgui.is_mouse_clicked(left) and not on_line:
+        ui.curves_scrub = True
+    if not ui.curves_scrub:
+        return
+    if not imgui.is_mouse_down(left):
+        ui.curves_scrub = False
+        return
+    frame = implot.get_plot_mouse_pos().x - base[0]
+    ui.playback.playing = False
+    ui.playback.time = float(np.clip(round(frame), 0, max(base[1] - base[0] - 1, 0))) / fps
 
 
 def _shade_clips(implot, fd, ui: UiState) -> None:
@@ -61,7 +217,9 @@ def _shade_clips(implot, fd, ui: UiState) -> None:
     ui.probe["clip_bands"] = bands
 
 
-def _drag_x(implot, ident: int, x: float) -> tuple[bool, float]:
+def _drag_x(implot, ident: int, x: float) -> tuple[bool, float, bool]:
+    """A draggable range edge: (changed, x, hovered or held)."""
     from imgui_bundle import imgui
-    out = implot.drag_line_x(ident, x, imgui.ImVec4(1, 0.8, 0.2, 1), 2.0)
-    return (out[0], out[1]) if isinstance(out, tuple) else (False, x)
+    out = implot.drag_line_x(ident, x, imgui.ImVec4(1, 0.8, 0.2, 1), 2.0, 0, False, False, False)
+    changed, x, _clicked, hovered, held = out
+    return changed, x, bool(hovered or held)
