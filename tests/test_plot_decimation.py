@@ -73,7 +73,7 @@ def test_an_affine_map_of_the_curve_keeps_the_same_extremes():
     """The editor decimates u' once and draws w u' + o: the extremes of w u' + o are the same samples."""
     rng = np.random.default_rng(4)
     u = np.cumsum(rng.normal(size=30_000))
-    xs, ys = minmax_columns(u, 0.0, 29_999.0, 500)
+    _, ys = minmax_columns(u, 0.0, 29_999.0, 500)
     for w, o in ((2.0, 0.5), (-1.5, 1.0), (0.0, 0.3)):
         ref = reference(w * u + o, 0.0, 29_999.0, 500)
         for c, pair in enumerate((w * ys + o).reshape(-1, 2)):
