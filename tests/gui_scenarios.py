@@ -33,9 +33,11 @@ def wait_processed(ctx, app, frames=600):
 
 def show(ctx, window: str) -> None:
     """Bring a docked panel's tab to the front (widgets in hidden tabs cannot be driven)."""
-    hello_imgui.get_runner_params().docking_params.dockable_window_of_name(window).focus_window_at_next_frame = True
+    dock = next(w for w in hello_imgui.get_runner_params().docking_params.dockable_windows
+                if w.label.split("###")[-1] == window)
+    dock.focus_window_at_next_frame = True
     ctx.yield_(2)
-    ctx.set_ref(window)
+    ctx.set_ref(dock.label)
 
 
 def settle(ctx, app):
@@ -344,6 +346,7 @@ def main() -> None:
             session.wait()
             from rtedit.edit.transfer import TransferSpec
             session.set_transfer(TransferSpec())
+            session.set_baseline()  # the scenario's set-up, not an edit the editor should ask about
             session.wait()
     elif name == "recover":
         session = Session()
@@ -402,8 +405,7 @@ def scenario_recover(ctx, app, out):
     s = app.session
     ctx.yield_(5)
     out["offered"] = app.ui.recovery_offered
-    show(ctx, "Errors")
-    ctx.item_click("**/Recover the unsaved project")
+    ctx.item_click("//Recover unsaved work?/Recover")
     wait_processed(ctx, app)
     out["weights"] = list(s.state.weights)
     out["paths"] = list(s.paths)

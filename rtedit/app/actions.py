@@ -75,15 +75,23 @@ def selected_members(session: Session, ui: UiState) -> list[int]:
     return groups[ui.selected] if ui.selected is not None and ui.selected < len(groups) else []
 
 
-def slider_edit(session: Session, ui: UiState, changed: bool, **values) -> None:
-    """Live weights while a slider is dragged; one undo step when it is released."""
+def shown_of(session: Session, ui: UiState, component: int) -> int:
+    """The shown component (grid cell) that holds a model component (merges group several)."""
+    scenes = ui.views.scenes if ui.views is not None else None
+    groups = scenes.groups.components if scenes is not None and scenes.groups else []
+    return next((cell for cell, members in enumerate(groups) if component in members), component)
+
+
+def live_edit(session: Session, ui: UiState, changed: bool, make_state) -> None:
+    """For the widget just drawn: while it is dragged or typed in, ``make_state()`` is shown
+    live; when it is released, the whole change becomes one undo step."""
     from imgui_bundle import imgui
     if imgui.is_item_activated():
         ui.slider_before = session.state
     if changed:
         if ui.slider_before is None:
             ui.slider_before = session.state
-        session.set_live(**values)
+        session.state = make_state()
     if imgui.is_item_deactivated_after_edit() and ui.slider_before is not None:
         session.commit(ui.slider_before)
         ui.slider_before = None
@@ -166,24 +174,73 @@ def advance_video(session: Session, ui: UiState) -> None:
     ui.views.restore_gl()
 
 
-def open_dialog(session: Session, ui: UiState) -> None:
-    """Open the system's file dialog; it runs beside the editor, which keeps playing."""
+def request_open(session: Session, ui: UiState, paths: list[str]) -> None:
+    """Open files or a project; with unsaved edits the editor asks first (see chrome.questions)."""
+    if not paths:
+        return
+    if session.unsaved:
+        ui.pending_open = list(paths)
+    else:
+        open_now(session, ui, paths)
+
+
+def open_now(session: Session, ui: UiState, paths: list[str]) -> None:
+    from rtedit.app import recent
+    if session.open(paths):
+        recent.remember([str(Path(p).resolve()) for p in paths])
+
+
+def save(session: Session, ui: UiState) -> None:
+    """Save the project where it was saved or typed last, else ask where."""
+    if ui.save_path.strip():
+        guard(session, lambda: session.save_project(ui.save_path.strip()))
+    else:
+        save_dialog(session, ui, "project")
+
+
+def _dialog_available(session: Session) -> bool:
     import shutil
     import sys
-    if ui.dialog is not None:
-        return
     if sys.platform.startswith("linux") and not any(shutil.which(t) for t in DIALOG_TOOLS):
         session.report("no file dialog on this system (install zenity or kdialog); "
-                       "type the path, or drop the file on the window")
+                       "type the path in the File panel, or drop the file on the window")
+        return False
+    return True
+
+
+def open_dialog(session: Session, ui: UiState) -> None:
+    """Open the system's file dialog; it runs beside the editor, which keeps playing."""
+    if ui.dialog is not None or not _dialog_available(session):
         return
     from imgui_bundle import portable_file_dialogs as pfd
+    ui.dialog_kind = "open"
     ui.dialog = pfd.open_file("Open motion", str(Path.cwd()),
                               ["Motion files and projects", "*.bvh *.npz *.c3d *.trc *.json", "All files", "*"],
                               pfd.opt.multiselect)
 
 
+def save_dialog(session: Session, ui: UiState, kind: str) -> None:
+    """Ask where to save the project (``kind="project"``) or export the result (``"export"``)."""
+    if ui.dialog is not None or not _dialog_available(session):
+        return
+    from imgui_bundle import portable_file_dialogs as pfd
+    ui.dialog_kind = kind
+    filters = (["rtedit project", "*.json"] if kind == "project" else
+               ["Motion, image or video", "*.bvh *.npz *.trc *.png *.mp4 *.gif"])
+    ui.dialog = pfd.save_file("Save project" if kind == "project" else "Export", str(Path.cwd()), filters)
+
+
 def poll_dialog(session: Session, ui: UiState) -> None:
-    if ui.dialog is not None and ui.dialog.ready(0):
-        paths, ui.dialog = list(ui.dialog.result()), None
-        if paths:  # empty when cancelled
-            session.open(paths)
+    """Take a dialog's answer once it is ready (checked every frame; the editor never waits for it)."""
+    if ui.dialog is None or not ui.dialog.ready(0):
+        return
+    answer, ui.dialog = ui.dialog.result(), None
+    if ui.dialog_kind == "open":
+        request_open(session, ui, list(answer))
+    elif answer:  # a save dialog answers one path, or "" when cancelled
+        if ui.dialog_kind == "project":
+            ui.save_path = answer
+            guard(session, lambda: session.save_project(answer))
+        else:
+            ui.export_path = answer
+            export(session, ui)

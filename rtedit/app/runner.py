@@ -14,9 +14,9 @@ import time
 
 import numpy as np
 
-from rtedit.app import actions
+from rtedit.app import actions, chrome
 from rtedit.app.panels import components, curves, edits, errors, file, main_view, timeline, transfer, weights
-from rtedit.app.session import Session, recovery_path, state_folder
+from rtedit.app.session import Session, state_folder
 from rtedit.app.ui_state import UiState
 from rtedit.errors import RteditError
 
@@ -27,7 +27,7 @@ PANELS = (  # (window label, dock space, panel)
     ("Edits", "RightBottom", edits.draw),
     ("File", "RightBottom", file.draw),
     ("Transfer", "RightBottom", transfer.draw),
-    ("Errors", "BottomSpace", errors.draw),
+    ("Errors###Errors", "BottomSpace", errors.draw),  # "###": the id stays when the badge changes the label
     ("Curves", "BottomSpace", curves.draw),
     ("Timeline", "BottomSpace", timeline.draw),
 )
@@ -38,7 +38,7 @@ class EditorApp:
 
     def __init__(self, session: Session):
         self.session = session
-        self.ui = UiState(recovery_offered=recovery_path().exists())
+        self.ui = UiState(recovery_offered=session.recovery_offer is not None)
 
     @property
     def views(self):
@@ -80,7 +80,7 @@ class EditorApp:
         s, ui = self.session, self.ui
         if ui.dropped:
             paths, ui.dropped = ui.dropped, []
-            s.open(paths)
+            actions.request_open(s, ui, paths)
         actions.poll_dialog(s, ui)
         s.poll()
         self._follow_inputs()
@@ -140,25 +140,42 @@ class EditorApp:
             ui.playback.time = actions.duration(s)
         if io.key_ctrl and imgui.is_key_pressed(imgui.Key.z, False):
             s.redo() if io.key_shift else s.undo()
+        if io.key_ctrl and imgui.is_key_pressed(imgui.Key.o, False):
+            actions.open_dialog(s, ui)
+        if io.key_ctrl and imgui.is_key_pressed(imgui.Key.s, False):
+            actions.save(s, ui)
+
+    def windows(self) -> list:
+        from imgui_bundle import hello_imgui
+        return list(hello_imgui.get_runner_params().docking_params.dockable_windows)
+
+    def menus(self) -> None:
+        chrome.menus(self.session, self.ui, self.windows())
 
     def gui(self) -> None:
         _clear_in_window_colour()
+        windows = self.windows()
+        chrome.badge(self.session, self.ui, windows)
+        chrome.notices(self.session, self.ui, windows)
+        chrome.questions(self.session, self.ui)
         self.shortcuts()
 
 
-def _docked_without_background(label: str, fn):
+def _docked_without_background(window, fn):
     """``fn`` for a dockable window that has no background of its own while docked.
 
     Docked windows tile the screen without overlapping, so the window clear (in
     the theme's window colour, see :func:`_clear_in_window_colour`) is their
     background: on a software rasteriser the backgrounds cost a third of a frame.
-    Floating windows keep theirs.
+    Floating windows keep theirs. Every panel scrolls both ways rather than cut a control off.
     """
     def call():
-        from imgui_bundle import hello_imgui, imgui
+        from imgui_bundle import imgui
         fn()
-        flags = imgui.WindowFlags_.no_background.value if imgui.is_window_docked() else 0
-        hello_imgui.get_runner_params().docking_params.dockable_window_of_name(label).imgui_window_flags = flags
+        flags = imgui.WindowFlags_.horizontal_scrollbar.value
+        if imgui.is_window_docked():
+            flags |= imgui.WindowFlags_.no_background.value
+        window.imgui_window_flags = flags
     return call
 
 
@@ -184,6 +201,10 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     # The window holds only the interface (the 3-D views are antialiased in their own
     # targets): a multisampled window multiplies every UI fill on a software rasteriser.
     params.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
+    params.imgui_window_params.show_menu_bar = True
+    params.imgui_window_params.show_menu_app = False
+    params.imgui_window_params.show_menu_view = False
+    params.callbacks.show_menus = app.menus
     params.callbacks.post_init = app.post_init
     params.callbacks.pre_new_frame = app.guarded("frame", app.pre_new_frame)
     params.callbacks.show_gui = app.gui
@@ -196,8 +217,10 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     ]
 
     def window(label, space, panel):
-        draw = app.guarded(label, lambda: panel(app.session, app.ui))
-        return hello_imgui.DockableWindow(label, space, _docked_without_background(label, draw))
+        w = hello_imgui.DockableWindow(label, space)
+        w.gui_function = _docked_without_background(w, app.guarded(chrome.panel_name(label),
+                                                                    lambda: panel(app.session, app.ui)))
+        return w
 
     params.docking_params.dockable_windows = [window(*p) for p in PANELS]
     return params
@@ -212,9 +235,13 @@ def run(session: Session, *, test=None, size=(1600, 960)) -> EditorApp:
         An ImGui Test Engine test, queued once the window is up; it runs off
         the GL thread and reads what the GUI thread left in ``app.probe``.
     """
+    import signal
+
     from imgui_bundle import hello_imgui, imgui, immapp
     app = EditorApp(session)
     params = runner_params(app, size=size)
+    # SIGTERM is a request to quit, not a crash: close as the window's close button does.
+    signal.signal(signal.SIGTERM, lambda *_: setattr(hello_imgui.get_runner_params(), "app_shall_exit", True))
     if test is not None:
         params.use_imgui_test_engine = True
         app.probe["enabled"] = True

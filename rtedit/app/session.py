@@ -153,6 +153,9 @@ class Session:
         self.version = 0            # bumps when results change: views rebuild
         self.busy = ""              # what the worker is doing, for a progress indicator
         self._models: dict = {}     # decomposition key -> (model, scores)
+        self._saved = _content(self.state)  # what a save, a load or an open left: nothing unsaved
+        # Work an earlier run left, moved aside before this session's autosave can overwrite it.
+        self.recovery_offer, self.recovery_reason = take_recovery() if autosave else (None, "")
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rtedit-worker")
         self._jobs: list = []
 
@@ -209,6 +212,7 @@ class Session:
         if settings is None:  # a new clip keeps the decomposition settings, not the old clip's edits
             settings = Settings(decomposition=self.settings.decomposition, post=self.settings.post)
         self.apply(EditState(inputs=inputs, settings=settings))
+        self._saved = _content(self.state)
 
     def swap_inputs(self) -> None:
         """Turn the transfer's direction: B becomes the base and A the style (undoable).
@@ -335,12 +339,6 @@ class Session:
         self._sync()
         self._autosave()
 
-    def set_live(self, weights=None, offsets=None) -> None:
-        """Slider drags: change weights and offsets without an undo step (committed on release)."""
-        s = self.state
-        self.state = replace(s, weights=tuple(weights) if weights is not None else s.weights,
-                             offsets=tuple(offsets) if offsets is not None else s.offsets)
-
     def commit(self, before: EditState) -> None:
         """A slider was released: ``before`` becomes one undo step."""
         if before != self.state:
@@ -456,6 +454,7 @@ class Session:
     def save_project(self, path: str, *, force: bool = True) -> None:
         from rtedit.edit.project import save_project
         save_project(self.project(), path, force=force)
+        self._saved = _content(self.state)
         self.messages.append(f"project saved to {path}")
 
     def load_project(self, path: str) -> bool:
@@ -472,6 +471,7 @@ class Session:
         if self.results.model is None:
             return False
         self.state = self._restore_records(self.state, list(project.edits.records))
+        self._saved = _content(self.state)
         self.refresh()
         self._autosave()
         return True
@@ -499,12 +499,22 @@ class Session:
         except (OSError, RteditError) as e:
             self.messages.append(f"autosave failed: {e}")
 
+    def set_baseline(self) -> None:
+        """What is open now counts as unchanged (a set-up the user did not make, like the demo's transfer)."""
+        self._saved = _content(self.state)
+
+    @property
+    def unsaved(self) -> bool:
+        """Edits or settings changed since the last open, save or load."""
+        return _content(self.state) != self._saved
+
     def close(self) -> None:
-        """A clean exit: no recovery is offered next time."""
-        try:
-            recovery_path().unlink()
-        except FileNotFoundError:
-            pass
+        """A clean exit: no recovery is offered next time, unless edits are unsaved (the file keeps them)."""
+        if self.unsaved and self.paths and self.autosave:
+            recovery_reason_path().write_text("rtedit was closed with unsaved edits.\n", encoding="utf-8")
+        else:
+            recovery_path().unlink(missing_ok=True)
+            recovery_reason_path().unlink(missing_ok=True)
         self._pool.shutdown(wait=False, cancel_futures=True)
 
     # ----- export ----------------------------------------------------------------------------
@@ -521,5 +531,41 @@ class Session:
         self.messages.append(f"exported to {path}")
 
 
+def _content(state: EditState) -> tuple:
+    """What a project would save of a state."""
+    return tuple(id(i) for i in state.inputs), state.settings, tuple(state.edit_records())
+
+
 def recovery_path() -> Path:
     return state_folder() / "recovery.json"
+
+
+def recovery_reason_path() -> Path:
+    """Why the recovery file is there, when rtedit knew (a close with unsaved edits); absent after a crash."""
+    return state_folder() / "recovery-reason.txt"
+
+
+def offered_path() -> Path:
+    """Where a recovery file waits while the user decides (or after "Not now")."""
+    return state_folder() / "recovery-offered.json"
+
+
+def take_recovery() -> tuple[Path | None, str]:
+    """Move an earlier run's recovery file aside and say why it is there.
+
+    Returns
+    -------
+    path : Path or None
+        The file to offer, or ``None`` when there is nothing to recover.
+    reason : str
+    """
+    try:
+        reason = recovery_reason_path().read_text(encoding="utf-8").strip()
+    except FileNotFoundError:
+        reason = "rtedit did not close cleanly last time."
+    recovery_reason_path().unlink(missing_ok=True)
+    if recovery_path().exists():
+        os.replace(recovery_path(), offered_path())
+    elif not offered_path().exists():
+        return None, ""
+    return offered_path(), reason

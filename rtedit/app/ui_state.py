@@ -29,6 +29,67 @@ class Playback:
 
 
 @dataclass
+class ViewCamera:
+    """How the main view looks at the characters: orbit, zoom, pan, following or fixed.
+
+    Attributes
+    ----------
+    preset : str
+        The last preset chosen (:data:`~rtedit.render.camera.PRESETS`); the
+        lanes run across its view.
+    yaw, pitch : float
+        Degrees (pitch -89 to 89).
+    zoom : float
+        Factor on the framed distance (smaller is closer).
+    pan : (x, y, z)
+        World offset of the camera target from where the framing put it.
+    follow : bool
+        Move with the characters' root, or stay fixed.
+    reframe : bool
+        Frame all on the next draw (then zoom 1, no pan).
+    """
+
+    preset: str = "three-quarter"
+    yaw: float = 35.0
+    pitch: float = 12.0
+    zoom: float = 1.0
+    pan: tuple = (0.0, 0.0, 0.0)
+    follow: bool = True
+    reframe: bool = False
+
+    def orbit(self, dx: float, dy: float) -> None:
+        """Turn by a mouse move of (dx, dy) pixels."""
+        self.yaw -= dx * 0.3
+        self.pitch = min(max(self.pitch + dy * 0.3, -89.0), 89.0)
+
+    def dolly(self, wheel: float) -> None:
+        self.zoom = min(max(self.zoom * 0.9 ** wheel, 1e-3), 1e3)
+
+    def pan_by(self, dx: float, dy: float, distance: float, fov: float, height: float) -> None:
+        """Slide the target so the scene follows a mouse move of (dx, dy) pixels in a view ``height`` high."""
+        import numpy as np
+        per_pixel = 2 * distance * np.tan(np.radians(fov) / 2) / max(height, 1.0)
+        y, p = np.radians(self.yaw), np.radians(self.pitch)
+        right = np.array([np.cos(y), 0.0, -np.sin(y)])
+        up = np.array([-np.sin(y) * np.sin(p), np.cos(p), -np.cos(y) * np.sin(p)])
+        self.pan = tuple(float(v) for v in np.asarray(self.pan) + (-dx * right + dy * up) * per_pixel)
+
+    def look(self, preset: str) -> None:
+        """A preset's angles, framed anew."""
+        from rtedit.render.camera import PRESETS
+        self.preset = preset
+        self.yaw, self.pitch = PRESETS[preset]
+        self.reframe = True
+
+    def reset(self) -> None:
+        """The opening view: three-quarter, following, framed."""
+        from dataclasses import fields
+        opening = ViewCamera(reframe=True)
+        for f in fields(self):
+            setattr(self, f.name, getattr(opening, f.name))
+
+
+@dataclass
 class UiState:
     """The interface's own state, shared by the panels.
 
@@ -39,8 +100,10 @@ class UiState:
         The selected shown component (a grid cell).
     range : (start, stop) or None
         Frames of the joined timeline that ranged edits act on.
-    camera_delta : list of float
-        Yaw and pitch (degrees) and zoom factor the user added to the main view's camera.
+    camera : ViewCamera
+        The main view's camera controls.
+    frame_overlay : bool
+        Show the frame number and time in the main view.
     slider_before : EditState or None
         The state when a slider drag began (one undo step on release).
     inputs_seen : int
@@ -50,7 +113,8 @@ class UiState:
     playback: Playback = field(default_factory=Playback)
     selected: int | None = None
     range: tuple | None = None
-    camera_delta: list = field(default_factory=lambda: [0.0, 0.0, 1.0])
+    camera: ViewCamera = field(default_factory=ViewCamera)
+    frame_overlay: bool = False
     slider_before: object = None
     inputs_seen: int = 0
     open_path: str = ""
@@ -64,8 +128,14 @@ class UiState:
     merge_weights: str = ""
     pending_decomposition: object = None   # Decomposition edited before Re-decompose
     recovery_offered: bool = False
+    pending_open: list = field(default_factory=list)  # paths waiting for "discard unsaved edits?"
+    show_keys: bool = False
+    errors_seen: int = 0                   # errors the user has seen in the Errors panel
+    errors_noticed: int = 0                # errors already shown as a notice over the main view
+    notice_until: float = 0.0              # time.monotonic() when the notice goes away
     dropped: list = field(default_factory=list)  # paths dropped on the window, opened next frame
     dialog: object = None                  # an open system file dialog (portable_file_dialogs)
+    dialog_kind: str = "open"              # what its answer is for: open, project, export
     video: object = None                   # a running VideoExport
     frames: int = 0
     fps_times: list = field(default_factory=list)

@@ -36,6 +36,7 @@ def demo_session(seed: int = 0, cycles: int = 3):
                          ["walk", "sneak"])
     session.wait()
     session.apply(session.state.with_settings(transfer=TransferSpec()), record_undo=False)
+    session.set_baseline()
     session.wait()
     return session
 

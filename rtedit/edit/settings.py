@@ -211,6 +211,15 @@ class Settings:
             raise SettingsError(f"output_clip must be a whole number >= 0, not {self.output_clip!r}", ("output_clip",))
 
 
+def named(settings: Settings, component: int, name: str) -> Settings:
+    """``settings`` with a 0-based component named ``name`` (an empty name removes it)."""
+    names = dict(settings.component_names)
+    names.pop(component, None)
+    if name.strip():
+        names[component] = name.strip()
+    return replace(settings, component_names=tuple(sorted(names.items())))
+
+
 def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rtedit.app.session import Session
+from rtedit.app.theme import SELECTED_ABGR, TEXT_ABGR
 from rtedit.app.ui_state import UiState
 from rtedit.render.views import group_name
 
@@ -25,14 +26,23 @@ def draw(session: Session, ui: UiState) -> None:
     views.show(views.grid)
     draw_list = imgui.get_window_draw_list()
     grid = views.scenes.grid
+    names = dict(s.settings.component_names)
+    groups = views.scenes.groups.components
     for cell, v in enumerate(grid):
-        colour = 0xFF40C8FF if cell == ui.selected else 0xFFE6E4E1
-        draw_list.add_text(imgui.ImVec2(origin.x + v.viewport[0] + 6, origin.y + v.viewport[1] + 4), colour, v.title)
+        x, y, w, h = v.viewport
+        title = v.title
+        if cell < len(groups) and any(m in names for m in groups[cell]):
+            title += "  " + " + ".join(names[m] for m in groups[cell] if m in names)
+        if cell == ui.selected:
+            draw_list.add_rect(imgui.ImVec2(origin.x + x + 1, origin.y + y + 1),
+                               imgui.ImVec2(origin.x + x + w - 1, origin.y + y + h - 1), SELECTED_ABGR, rounding=0.0,
+                               thickness=2.0)
+        colour = SELECTED_ABGR if cell == ui.selected else TEXT_ABGR
+        draw_list.add_text(imgui.ImVec2(origin.x + x + 6, origin.y + y + 4), colour, title)
     if not imgui.is_item_hovered():
         return
     mouse = imgui.get_io().mouse_pos
     x, y = mouse.x - origin.x, mouse.y - origin.y
-    groups = views.scenes.groups.components
     for cell, v in enumerate(grid):
         vx, vy, vw, vh = v.viewport
         if not (vx <= x < vx + vw and vy <= y < vy + vh):

@@ -14,8 +14,7 @@ def draw(session: Session, ui: UiState) -> None:
     _, ui.open_path = imgui.input_text("##open", ui.open_path)
     imgui.same_line()
     if imgui.button("Open files"):
-        paths = [p.strip() for p in ui.open_path.replace(";", ",").split(",") if p.strip()]
-        s.open(paths)
+        actions.request_open(s, ui, [p.strip() for p in ui.open_path.replace(";", ",").split(",") if p.strip()])
     if ui.dialog is None:
         if imgui.button("Browse..."):
             actions.open_dialog(s, ui)
@@ -32,7 +31,7 @@ def draw(session: Session, ui: UiState) -> None:
         actions.guard(s, lambda: s.save_project(ui.save_path))
     imgui.same_line()
     if imgui.button("Load project"):
-        s.load_project(ui.save_path)
+        actions.request_open(s, ui, [ui.save_path.strip()])
     imgui.set_next_item_width(-120)
     _, ui.export_path = imgui.input_text("##export", ui.export_path)
     imgui.same_line()

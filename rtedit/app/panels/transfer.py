@@ -51,7 +51,9 @@ def draw(session: Session, ui: UiState) -> None:
     if imgui.radio_button("style timing", spec.timing == "style"):
         spec = replace(spec, timing="style")
     _post_options(s)
-    candidate = replace(spec, components=tuple(new) if new else "auto", frames=ui.range)
+    # "auto" stays auto until the user ticks another set: a saved project keeps choosing by score.
+    picked = spec.components if spec.components == "auto" and new == list(comps) else (tuple(new) or "auto")
+    candidate = replace(spec, components=picked, frames=ui.range)
     if s.state.transfer is None:
         if imgui.button("Transfer style B -> A"):
             s.set_transfer(candidate)
@@ -62,14 +64,8 @@ def draw(session: Session, ui: UiState) -> None:
             s.set_transfer(None)
     imgui.separator()
     imgui.set_next_item_width(240)
-    changed, lam = imgui.slider_float("lambda (original -> stylised)", s.state.amount, 0.0, 1.0)
-    if imgui.is_item_activated():
-        ui.slider_before = s.state
-    if changed:
-        s.state = s.state.with_amount(lam)
-    if imgui.is_item_deactivated_after_edit() and ui.slider_before is not None:
-        s.commit(ui.slider_before)
-        ui.slider_before = None
+    changed, lam = imgui.slider_float("lambda (original -> stylised)", s.state.amount, 0.0, 1.0, "%.2f")
+    actions.live_edit(s, ui, changed, lambda: s.state.with_amount(lam))
     imgui.same_line()
     _, ui.playback.animate_amount = imgui.checkbox("animate", ui.playback.animate_amount)
     if imgui.is_item_hovered():
