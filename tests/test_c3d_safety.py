@@ -462,6 +462,8 @@ def _run_one(path: str, timeout: int, extra_address_space: int, reader=None) -> 
     if pid == 0:  # child
         os.close(r)
         try:
+            import faulthandler
+            faulthandler.disable()  # pytest's, which would print the crash being counted
             null = os.open(os.devnull, os.O_WRONLY)
             os.dup2(null, 1)
             os.dup2(null, 2)
