@@ -96,3 +96,34 @@ def test_records_round_trip_through_json(model):
         from_dict({"op": "twirl"})
     with pytest.raises(EditError, match="does not exist"):
         EditStack([Scale(9, 1.0)]).replay(model)
+
+
+@pytest.mark.parametrize("record,message", [
+    ({"op": "scale", "component": 1, "factor": float("nan")}, "factor must be a finite number"),
+    ({"op": "scale", "component": 1, "factor": 1e308}, "factor must be a finite number from -1000 to 1000"),
+    ({"op": "translate", "component": -1, "amount": 1.0}, "component must be a whole number >= 0"),
+    ({"op": "translate", "component": 0, "amount": 1.0, "fade": float("inf")}, "fade must be 0 to 3600"),
+    ({"op": "scale", "component": 0, "factor": 2.0, "frames": [9, 3]}, r"frames must be \[start, stop\]"),
+    ({"op": "replace", "component": 0, "source": [0, 10], "target": -5}, "target must be a whole number"),
+    ({"op": "merge", "components": [0, 1], "weights": [1.0, float("inf")]}, "weights must be finite"),
+    ({"op": "copy_add", "model": "m.npz", "component": 0, "gain": float("-inf")}, "gain must be a finite"),
+])
+def test_records_refuse_bad_values_by_name(record, message):
+    """A project file's records are checked when read, before anything is computed."""
+    with pytest.raises(EditError, match=message):
+        from_dict(record)
+
+
+def test_replace_past_the_end_is_refused_not_cut_short(model):
+    n = model.sources_.shape[0]
+    with pytest.raises(EditError, match=rf"replace copies 60 frames \(0:60\) to frame {n - 20}: past the end"):
+        EditStack([Replace(1, (0, 60), n - 20)]).replay(model)
+    EditStack([Replace(1, (0, 60), n - 60)]).replay(model)
+
+
+def test_more_components_than_the_data_hold_is_a_clear_error():
+    from rtedit.decompose import MotionICA
+    from rtedit.errors import RteditError
+    x = np.random.default_rng(0).normal(size=(200, 3)) @ np.random.default_rng(1).normal(size=(3, 8))
+    with pytest.raises(RteditError, match="5 components asked for, but the data hold only 3 independent"):
+        MotionICA(5).fit(x)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfiltfilt
 
+from rtedit.errors import MotionError
 from rtedit.motion.filtering import lowpass
 
 
@@ -16,8 +17,10 @@ def test_lowpass_matches_scipy(order, cutoff, fps):
     np.testing.assert_allclose(lowpass(x, fps, cutoff, order), ref, atol=1e-9 * np.abs(ref).max())
 
 
-def test_too_short_or_too_high_is_unchanged():
+def test_too_short_is_unchanged_and_a_cutoff_past_nyquist_is_refused():
     x = np.arange(10.0)[:, None]
     assert lowpass(x, 120, 6) is x
     y = np.arange(100.0)[:, None]
-    assert lowpass(y, 120, 80) is y
+    for cutoff in (80.0, 60.0, 0.0, -1.0, float("nan")):
+        with pytest.raises(MotionError, match="must be positive and below 60 Hz"):
+            lowpass(y, 120, cutoff)

@@ -121,3 +121,10 @@ def test_foot_ik_reduces_slide():
     r = transfer(walk, sneak, k=5, post=PostOptions(foot_ik=True))
     rep = r.finished.report
     assert rep["foot_slide_after"]["cm_per_s"] < 0.5 * rep["foot_slide_before"]["cm_per_s"]
+
+
+def test_a_transfer_range_outside_the_clip_is_refused_not_clipped():
+    from rtedit.edit.operations import EditError
+    walk, sneak = generate("walk"), generate("sneak")
+    with pytest.raises(EditError, match=r"frame range 100:9999 is outside the base motion's frames 0:390"):
+        transfer(walk, sneak, k=5, spec=TransferSpec(frames=(100, 9999)))

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rtedit.errors import RteditError
+
 
 @dataclass(frozen=True)
 class Whitening:
@@ -73,7 +75,9 @@ def whiten(x: np.ndarray, k: int) -> Whitening:
     mean, variances, basis = principal_variances(x)
     lam = variances[:k]
     if np.any(lam <= 1e-12 * max(variances[0], 1e-300)):
-        raise ValueError(f"the data hold fewer than {k} independent directions of variance")
+        rank = int(np.sum(variances > 1e-12 * max(variances[0], 1e-300)))
+        raise RteditError(f"{k} components asked for, but the data hold only {rank} independent directions "
+                          f"of variance ({n} frames x {d} dims): use at most {rank}")
     xc = x - mean
     if d > n:
         scores = basis[:, :k] * np.sqrt(n)

@@ -48,6 +48,14 @@ def window(n_frames: int, frames: tuple[int, int] | None, fade_frames: int) -> n
     return w
 
 
+def _whole(v, least: int) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= least
+
+
+def _real(v) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and np.isfinite(v)
+
+
 def _check_range(frames, n_frames: int) -> tuple[int, int]:
     start, stop = int(frames[0]), int(frames[1])
     if not (0 <= start < stop <= n_frames):
@@ -85,11 +93,42 @@ class EditContext:
     load_model: object = None  # callable(path) -> MotionICA
 
 
+MAX_GAIN = 1e3      # |scale|, |translate| (standard deviations), |gain|: sources have unit variance
+MAX_FADE = 3600.0   # seconds
+
+
 @dataclass(frozen=True)
 class Edit:
-    """Base of the records; ``op`` names the kind in JSON."""
+    """Base of the records; ``op`` names the kind in JSON.
+
+    Every record checks its own fields when made (from the command line, the
+    editor or a project file), so a bad value is refused with its name before
+    anything is computed.
+    """
 
     op = ""
+
+    def __post_init__(self):
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        for name in ("component", "target"):
+            if name in values and not _whole(values[name], 0):
+                raise EditError(f"{self.op}: {name} must be a whole number >= 0, not {values[name]!r}")
+        for name in ("factor", "amount", "gain"):
+            if name in values and not (_real(values[name]) and abs(values[name]) <= MAX_GAIN):
+                raise EditError(f"{self.op}: {name} must be a finite number from {-MAX_GAIN:g} to {MAX_GAIN:g}, "
+                                f"not {values[name]!r}")
+        if "fade" in values and not (_real(values["fade"]) and 0 <= values["fade"] <= MAX_FADE):
+            raise EditError(f"{self.op}: fade must be 0 to {MAX_FADE:g} seconds, not {values['fade']!r}")
+        for name in ("frames", "source"):
+            r = values.get(name)
+            if r is not None and not (len(r) == 2 and _whole(r[0], 0) and _whole(r[1], 1) and r[0] < r[1]):
+                raise EditError(f"{self.op}: {name} must be [start, stop] with 0 <= start < stop, not {list(r)!r}")
+        if "components" in values and not all(_whole(c, 0) for c in values["components"]):
+            raise EditError(f"{self.op}: components must be whole numbers >= 0, not {list(values['components'])!r}")
+        weights = values.get("weights")
+        if weights is not None and not all(_real(w) and abs(w) <= MAX_GAIN for w in weights):
+            raise EditError(f"{self.op}: weights must be finite numbers from {-MAX_GAIN:g} to {MAX_GAIN:g}, "
+                            f"not {list(weights)!r}")
 
     def to_dict(self) -> dict:
         d = {"op": self.op}
@@ -162,10 +201,10 @@ class Replace(Edit):
     def apply(self, u, extra, groups, ctx):
         n = u.shape[0]
         s0, s1 = _check_range(self.source, n)
-        length = min(s1 - s0, n - int(self.target))
-        if not 0 <= self.target < n or length <= 0:
-            raise EditError(f"replace target frame {self.target} is outside 0:{n}")
-        t0 = int(self.target)
+        length, t0 = s1 - s0, int(self.target)
+        if not 0 <= t0 <= n - length:
+            raise EditError(f"replace copies {length} frames ({s0}:{s1}) to frame {t0}: past the end of the "
+                            f"{n}-frame clip (the target must be at most {n - length})")
         w = window(n, (t0, t0 + length), self._fade(ctx))[t0:t0 + length]
         out = u.copy()
         for i, _ in groups.of(self.component):

@@ -186,11 +186,11 @@ def transferred(model: MotionICA, spec: TransferSpec, edited=None, *, pure: bool
     n = ua.shape[0]
     frames = None
     if spec.frames is not None:
-        s, e = spec.frames[0] - offset, spec.frames[1] - offset
-        frames = (max(0, s), min(n, e))
-        if frames[0] >= frames[1]:
-            raise EditError(f"frame range {spec.frames[0]}:{spec.frames[1]} holds no frame of the "
-                            f"{'base' if spec.timing == 'base' else 'style'} motion")
+        frames = (spec.frames[0] - offset, spec.frames[1] - offset)
+        if not 0 <= frames[0] < frames[1] <= n:
+            raise EditError(f"frame range {spec.frames[0]}:{spec.frames[1]} is outside the "
+                            f"{'base' if spec.timing == 'base' else 'style'} motion's frames "
+                            f"{offset}:{offset + n} as decomposed")
     w = spec.amount * window(n, frames, fade)
     u_new = ua.copy()
     u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])

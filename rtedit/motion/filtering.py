@@ -8,7 +8,11 @@ import time (about 0.8 s) on every run.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from rtedit.errors import MotionError
 
 
 def butter_lowpass(order: int, cutoff: float, fs: float) -> np.ndarray:
@@ -77,11 +81,16 @@ def filtfilt(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
 def lowpass(x: np.ndarray, fps: float, cutoff: float, order: int = 4) -> np.ndarray:
     """Zero-phase Butterworth low-pass along axis 0.
 
-    A cutoff at or above the Nyquist rate, or a clip too short to pad,
-    returns ``x`` unchanged.
+    A clip too short to pad is returned unchanged (there is nothing to smooth).
+
+    Raises
+    ------
+    MotionError
+        For a cutoff that is not positive or not below the Nyquist rate.
     """
-    if cutoff <= 0 or cutoff >= fps / 2:
-        return x
+    if not (math.isfinite(cutoff) and 0 < cutoff < fps / 2):
+        raise MotionError(f"low-pass cutoff {cutoff:g} Hz must be positive and below {fps / 2:g} Hz "
+                          f"(half the clip's {fps:g} fps)")
     sos = butter_lowpass(order, cutoff, fps)
     if x.shape[0] <= 3 * (2 * sos.shape[0] + 1):
         return x
