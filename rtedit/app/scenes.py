@@ -4,6 +4,11 @@ Tracks are rebuilt only when the session's results change (a new model, a
 new processed result, new edit records); live weights and offsets are
 written into the GPU tracks in place each frame, so a slider change costs
 one small upload and shows on the next frame.
+
+A, B and the result stand in fixed lanes (:func:`~rtedit.render.compose.lane_offsets`,
+the same as ``rtedit render``'s), laid out once per opened inputs: the
+result's lane is measured on A (the result walks A's path), so the live
+preview and the processed result stand in the same place, whichever is shown.
 """
 
 from __future__ import annotations
@@ -14,7 +19,8 @@ import numpy as np
 
 from rtedit.decompose.model_file import load_model
 from rtedit.edit.stack import EditStack
-from rtedit.render.compose import View, arrange_side_by_side, frame_view
+from rtedit.render.camera import PRESETS
+from rtedit.render.compose import View, footprint, frame_view, lane_offsets
 from rtedit.render.layers import PALETTE
 from rtedit.render.tracks import ModelTrack, MotionTrack
 from rtedit.render.views import COLOURS, component_grid
@@ -36,17 +42,21 @@ class EditorScenes:
         self.grid: list[View] = []
         self.groups = None  # the shown components (after merges) of the grid and the Edits panel
         self.grid_key = None  # what the grid was built for: results, size, records
-        self.main_camera = None
+        self.main_camera = None  # the main view's framing (target, distance); the interface sets the angles
         self._main_key = None
         self._main_view = None
         self.shown_amount: float | None = None  # lambda the preview plays while it is animated
+        self.inputs_key = None
+        self.lane_yaw = PRESETS["three-quarter"][0]  # the view the lanes run across
+        self.lanes: list = []  # world offsets of the lanes of A, (B,) and the result
 
     # ----- rebuilding ------------------------------------------------------------------------
     def update(self, main_size, grid_size) -> None:
         s = self.session
-        if s.version != self.version:
+        if id(s.state.inputs) != self.inputs_key:
             self._rebuild_inputs()
-            self.version = s.version
+            self.inputs_key = id(s.state.inputs)
+        self.version = s.version
         key = (s.state.records, s.state.transfer, s.state.settings.pure, id(s.results.model), self.shown_amount)
         if key != self.preview_key and s.results.model is not None:
             self._rebuild_preview()
@@ -58,9 +68,13 @@ class EditorScenes:
             self.grid_key = grid_key
             self._rebuild_grid(grid_size)
         self._live_weights()
-        if self.main_camera is None and self.inputs:
-            tracks = self.inputs + ([self.preview] if self.preview else [])
-            self.main_camera = frame_view(tracks, main_size)
+
+    def frame(self, size, yaw: float, pitch: float, follow: bool = True) -> None:
+        """Frame the main view on what it shows (:func:`~rtedit.render.compose.frame_view`)."""
+        result = self.result_track()
+        tracks = self.inputs + ([result] if result else [])
+        if tracks:
+            self.main_camera = frame_view(tracks, size, yaw=yaw, pitch=pitch, follow=follow)
 
     def _rebuild_inputs(self) -> None:
         s = self.session
@@ -68,6 +82,32 @@ class EditorScenes:
         self.inputs = [MotionTrack(self.ctx, m, label=f"{'AB'[i] if i < 2 else i + 1}: {n}", color=COLOURS[i % 2])
                        for i, (m, n) in enumerate(zip(s.motions, s.names)) if hasattr(m, "skeleton")][:2]
         self.main_camera = None
+        self._lay_lanes()
+
+    def set_lane_yaw(self, yaw: float) -> None:
+        """Lay the lanes out across the view of a camera at ``yaw`` (a preset's)."""
+        if yaw != self.lane_yaw:
+            self.lane_yaw = yaw
+            self._lay_lanes()
+
+    def _lay_lanes(self) -> None:
+        """Lanes of A, B and the result; the result's takes A's path and the widest body reach."""
+        self.lanes = []
+        self._main_key = None  # the view measures its start again
+        if not self.inputs:
+            return
+        prints = [footprint(tr, self.lane_yaw) for tr in self.inputs]
+        result = replace(prints[0], body=(min(p.body[0] for p in prints), max(p.body[1] for p in prints)),
+                         height=max(p.height for p in prints))
+        self.lanes = lane_offsets(prints + [result], self.lane_yaw)
+        for tr, offset in zip(self.inputs, self.lanes):
+            tr.place(offset)
+        self._place_results()
+
+    def _place_results(self) -> None:
+        for tr in (self.preview, self.processed):
+            if tr is not None and self.lanes:
+                tr.place(self.lanes[-1])
 
     def _base_sources(self):
         """Sources of the base clip after the non-weight records (and the transfer), for the GPU preview."""
@@ -95,9 +135,11 @@ class EditorScenes:
         except Exception as e:  # a bad setting must not break drawing: report it
             s.report(f"preview: {e}")
             return
+        clip = model.data_.clips[0] if getattr(model.data_, "clips", None) else None
+        turn = None if clip is None else (clip.turned_by, clip.motion.root_positions[0])  # the file's frame
         self.preview = ModelTrack(self.ctx, model, sources=sources, frames=model.data_.frame_ranges[0],
-                                  keep_residual=True, label="result (preview)", color=PALETTE["result"])
-        self._arrange()
+                                  keep_residual=True, label="result (preview)", color=PALETTE["result"], turn=turn)
+        self._place_results()
 
     def _rebuild_processed(self) -> None:
         s = self.session
@@ -106,16 +148,7 @@ class EditorScenes:
         self.processed_motion = s.results.processed
         if self.processed_motion is not None and hasattr(self.processed_motion, "skeleton"):
             self.processed = MotionTrack(self.ctx, self.processed_motion, label="result", color=PALETTE["result"])
-            self._arrange()
-
-    def _arrange(self) -> None:
-        result = self.preview or self.processed
-        tracks = self.inputs + ([result] if result else [])
-        arrange_side_by_side(tracks)
-        if self.preview and self.processed:
-            # Same root path as the preview: stand in the same slot.
-            shift = self.preview.center_at(0) - self.processed.center_at(0)
-            self.processed.place(self.processed.offset + shift * np.array([1.0, 0.0, 1.0]))
+            self._place_results()
 
     def _rebuild_grid(self, size) -> None:
         s = self.session
@@ -153,14 +186,17 @@ class EditorScenes:
             return self.processed
         return self.preview or self.processed
 
-    def main_views(self, size) -> list[View]:
-        """The main view, kept between frames (it caches its floor and body size)."""
+    def main_views(self, size, camera=None, follow: bool = True) -> list[View]:
+        """The main view through ``camera`` (default the framing), kept between frames
+        (it caches its floor, body size and start)."""
         result = self.result_track()
         tracks = self.inputs + ([result] if result else [])
-        if not tracks or self.main_camera is None:
+        camera = camera or self.main_camera
+        if not tracks or camera is None:
             return []
         key = (tuple(id(t) for t in tracks), tuple(size))
         if self._main_key != key:
             self._main_key = key
-            self._main_view = View(tracks, self.main_camera, (0, 0) + tuple(size))
+            self._main_view = View(tracks, camera, (0, 0) + tuple(size))
+        self._main_view.camera, self._main_view.follow = camera, follow
         return [self._main_view]

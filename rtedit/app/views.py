@@ -57,14 +57,13 @@ class ViewTargets:
         if self.main_size is not None:
             fr = self._target("main", self.main_size)
             self.scenes.update(fr.size, self.grid.size if self.grid else (640, 360))
-            views = self.scenes.main_views(fr.size)
+            views = self.scenes.main_views(fr.size, self._main_camera(fr.size), ui.camera.follow)
             if views:
-                from rtedit.render.camera import Camera
-                cam, d = self.scenes.main_camera, ui.camera_delta
-                views[0].camera = Camera(cam.target, cam.distance * d[2], cam.yaw + d[0],
-                                         float(np.clip(cam.pitch + d[1], -80, 80)), cam.fov)
                 fr.draw(views, time)
                 fr.target.resolve()
+                if ui.frame_overlay:
+                    from rtedit.render.compose import caption_at
+                    fr.draw_overlay(caption_at(views))
                 self._probe_main(fr, views, time)
             self.main_views_drawn = views
         if self.grid_size is not None and s.results.model is not None:
@@ -74,6 +73,20 @@ class ViewTargets:
                 fr.draw(self.scenes.grid, time)
                 fr.target.resolve()
         self.restore_gl()
+
+    def _main_camera(self, size):
+        """The main view's camera from the interface's controls, framed when asked to (or first)."""
+        from rtedit.render.camera import PRESETS, Camera
+        c, scenes = self.ui.camera, self.scenes
+        scenes.set_lane_yaw(PRESETS[c.preset][0])
+        if c.reframe or scenes.main_camera is None:
+            scenes.frame(size, c.yaw, c.pitch, c.follow)
+            if scenes.main_camera is None:
+                return None
+            c.zoom, c.pan, c.reframe = 1.0, (0.0, 0.0, 0.0), False
+        base = scenes.main_camera
+        target = tuple(float(t + p) for t, p in zip(base.target, c.pan))
+        return Camera(target, base.distance * c.zoom, c.yaw, c.pitch, base.fov)
 
     def restore_gl(self) -> None:
         """Give the window's framebuffer and state back to ImGui after an offscreen draw."""

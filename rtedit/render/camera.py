@@ -1,4 +1,4 @@
-"""An orbit camera (yaw, pitch, distance; zoom, follow) that frames whatever it is given.
+"""An orbit camera (yaw, pitch, distance; zoom) that frames whatever it is given.
 
 World space is Y-up; Z-up data are turned by the ``world`` matrix of their
 layer. Angles in degrees.
@@ -67,10 +67,6 @@ class Camera:
 
     def zoom(self, factor: float) -> Camera:
         return replace(self, distance=max(self.distance * factor, 1e-6))
-
-    def follow(self, point: np.ndarray) -> Camera:
-        """Keep the target's height, move it horizontally onto ``point``."""
-        return replace(self, target=(float(point[0]), self.target[1], float(point[2])))
 
 
 def fit(points: np.ndarray, *, yaw: float = 35.0, pitch: float = 12.0, fov: float = 35.0, aspect: float = 16 / 9,

@@ -1,4 +1,4 @@
-"""Views of tracks: several characters side by side, the component grid
+"""Views of tracks: characters in lanes side by side, the component grid
 (the paper's Fig. 4 layout), camera framing, labels, and the frame loop.
 """
 
@@ -26,10 +26,14 @@ class View:
     title : str
         Drawn at the top of the viewport.
     follow : bool
-        Move the camera target with the tracks' mean root position.
+        Move the camera target with the tracks' mean root position: by as
+        much as it moved since the first frame, so a camera framed (or
+        panned) off the characters' centre stays off it by as much.
     floor, body_size : float
         The ground height and the first track's body height, measured on the
         first draw.
+    start : ndarray of shape (3,)
+        The tracks' mean root position on the first frame, measured on the first draw.
     camera_now : Camera
         The camera of the last draw (following the tracks), for labels.
     """
@@ -42,19 +46,111 @@ class View:
     ground: bool = True
     floor: float | None = None
     body_size: float | None = None
+    start: np.ndarray | None = None
     camera_now: Camera | None = None
 
+    def camera_at(self, time_s: float) -> Camera:
+        """The camera at ``time_s`` seconds: :attr:`camera`, moved with the tracks when following."""
+        if not self.follow or not self.tracks:
+            return self.camera
+        if self.start is None:
+            self.start = _center(self.tracks, 0.0)
+        moved = _center(self.tracks, time_s * self.tracks[0].fps) - self.start
+        t = self.camera.target
+        return replace(self.camera, target=(t[0] + float(moved[0]), t[1], t[2] + float(moved[2])))
 
-def arrange_side_by_side(tracks: list, spacing: float = 0.75) -> None:
-    """Stand tracks in a row along X, ``spacing`` body heights apart, each starting at its slot."""
+
+LANE_GAP = 0.25  # body heights between two lanes
+
+
+def lane_axes(yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """The horizontal directions a camera at ``yaw`` (degrees) sees as right and as away from it."""
+    y = np.radians(yaw)
+    return np.array([np.cos(y), 0.0, -np.sin(y)]), np.array([-np.sin(y), 0.0, -np.cos(y)])
+
+
+@dataclass(frozen=True, eq=False)
+class Footprint:
+    """Where a track goes over its whole clip, unplaced, along the axes of a camera's view.
+
+    Attributes
+    ----------
+    path : (low, high)
+        The extent of its root path (the centroid of its points) along the
+        sideways axis.
+    body : (low, high)
+        How far its points reach either side of that root, over the clip.
+    ahead : ndarray of shape (n_frames,)
+        Its root, frame by frame, along the axis away from the camera.
+    fps : float
+    height : float
+        Its body height.
+    """
+
+    path: tuple
+    body: tuple
+    ahead: np.ndarray
+    fps: float
+    height: float
+
+    @property
+    def width(self) -> float:
+        return (self.path[1] - self.path[0]) + (self.body[1] - self.body[0])
+
+    def ahead_at(self, times: np.ndarray) -> np.ndarray:
+        """The root along the away axis at ``times`` seconds (held at the last frame)."""
+        return np.interp(np.asarray(times) * self.fps, np.arange(self.ahead.size), self.ahead)
+
+
+def footprint(track, yaw: float) -> Footprint:
+    """The :class:`Footprint` of ``track`` for a camera at ``yaw``, measured on every frame."""
+    side, ahead = lane_axes(yaw)
+    frames = np.arange(track.n_frames, dtype=np.float64)
+    points = np.stack([track.positions_at(f) for f in frames]) - track.offset
+    roots = np.stack([track.center_at(f) for f in frames]) - track.offset
+    s, root_s = points @ side, roots @ side
+    reach = s - root_s[:, None]
+    return Footprint((float(root_s.min()), float(root_s.max())), (float(reach.min()), float(reach.max())),
+                     roots @ ahead, float(track.fps), float(max(np.ptp(points[..., 1]), 1e-9)))
+
+
+def lane_offsets(footprints: list, yaw: float = PRESETS["three-quarter"][0], gap: float = LANE_GAP) -> list:
+    """World offsets that stand each footprint in a lane of its own, left to right as a camera at ``yaw`` sees them.
+
+    A lane is as wide as its character's root path reaches sideways over
+    the whole clip plus the body's reach either side of it; lanes are
+    ``gap`` body heights apart and centred on the origin, so characters in
+    their lanes never overlap on any frame, whatever their paths. Along the
+    view the first starts on the line through the origin, and each other is
+    set so that it is never further ahead of or behind the first than it
+    must be (the middle of their difference over the clip): the nearer of
+    two characters looks larger, and lanes must not cross in perspective.
+    The same footprint given twice (a result that follows the base's path)
+    gets the same lane width and the same place along the view.
+    """
+    side, ahead = lane_axes(yaw)
+    space = gap * max(f.height for f in footprints)
+    total = sum(f.width for f in footprints) + space * (len(footprints) - 1)
+    times = np.linspace(0.0, max((f.ahead.size - 1) / f.fps for f in footprints), 200)
+    first = footprints[0].ahead_at(times)
+    left = -total / 2
+    out = []
+    for f in footprints:
+        diff = f.ahead_at(times) - first
+        along = -first[0] - (diff.max() + diff.min()) / 2
+        out.append((left - (f.path[0] + f.body[0])) * side + along * ahead)
+        left += f.width + space
+    return out
+
+
+def arrange_in_lanes(tracks: list, yaw: float = PRESETS["three-quarter"][0], gap: float = LANE_GAP) -> list:
+    """Place each track in its own lane (:func:`lane_offsets`); one track stays where it is."""
     if len(tracks) < 2:
-        return
-    size = _body_size(tracks[0])
-    for i, tr in enumerate(tracks):
-        tr.place((0.0, 0.0, 0.0))
-        start = tr.center_at(0) * np.array([1.0, 0.0, 1.0])
-        slot = np.array([(i - (len(tracks) - 1) / 2) * spacing * size, 0.0, 0.0])
-        tr.place(slot - start)
+        return [tr.offset for tr in tracks]
+    offsets = lane_offsets([footprint(tr, yaw) for tr in tracks], yaw, gap)
+    for tr, off in zip(tracks, offsets):
+        tr.place(off)
+    return offsets
 
 
 def _body_size(track) -> float:
@@ -62,29 +158,34 @@ def _body_size(track) -> float:
     return float(max(np.ptp(p[..., 1]), 1e-9))
 
 
-def frame_view(tracks: list, size: tuple[int, int], *, preset: str = "three-quarter", yaw: float | None = None,
-               pitch: float | None = None, zoom: float = 1.0, fill: float = 0.65) -> Camera:
-    """A camera that frames the tracks: height from their whole clips, target on their centre.
-
-    The view is sized on the characters' body extent (not their path), so a
-    camera that follows the root keeps them large; units and up axis do not
-    matter.
-    """
+def camera_angles(preset: str = "three-quarter", yaw: float | None = None,
+                  pitch: float | None = None) -> tuple[float, float]:
+    """Yaw and pitch (degrees) of a preset, either replaced where given."""
     base_yaw, base_pitch = PRESETS.get(preset, PRESETS["three-quarter"])
-    yaw = base_yaw if yaw is None else yaw
-    pitch = base_pitch if pitch is None else pitch
-    samples = np.concatenate([np.stack([_pose_relative(tr, t) for t in np.linspace(0, tr.n_frames - 1, min(16, tr.n_frames))])
-                              .reshape(-1, 3) for tr in tracks])
-    cam = fit(samples, yaw=yaw, pitch=pitch, aspect=size[0] / size[1], fill=fill)
-    center = _center(tracks, 0)
-    cam = replace(cam, target=(float(center[0]), cam.target[1], float(center[2])))
+    return (base_yaw if yaw is None else float(yaw)), (base_pitch if pitch is None else float(pitch))
+
+
+def frame_view(tracks: list, size: tuple[int, int], *, preset: str = "three-quarter", yaw: float | None = None,
+               pitch: float | None = None, zoom: float = 1.0, fill: float = 0.65, follow: bool = True) -> Camera:
+    """A camera that shows every track on every frame (sampled over the clip).
+
+    Following (the default) the characters are framed around their mean
+    root position, frame by frame, as :meth:`View.camera_at` moves: the view
+    is sized on how far they reach from it (bodies and lanes, not the path
+    they walk together), so the camera keeps them large. Fixed, it frames
+    everything they cover over the clip. Units and up axis do not matter.
+    """
+    yaw, pitch = camera_angles(preset, yaw, pitch)
+    flat = np.array([1.0, 0.0, 1.0])
+    duration = max((tr.n_frames - 1) / tr.fps for tr in tracks)
+    count = 16 if follow else 32
+    start = _center(tracks, 0.0) * flat
+    samples = []
+    for time_s in np.linspace(0.0, duration, count):
+        moved = (_center(tracks, time_s * tracks[0].fps) * flat - start) if follow else 0.0
+        samples += [tr.positions_at(min(time_s * tr.fps, tr.n_frames - 1)) - moved for tr in tracks]
+    cam = fit(np.concatenate(samples), yaw=yaw, pitch=pitch, aspect=size[0] / size[1], fill=fill)
     return cam.zoom(1.0 / zoom)
-
-
-def _pose_relative(track, t: float) -> np.ndarray:
-    p = track.positions_at(t)
-    c = p.mean(axis=0) * np.array([1.0, 0.0, 1.0])
-    return p - c + track.offset * np.array([1.0, 0.0, 1.0])
 
 
 def _center(tracks, t: float) -> np.ndarray:
@@ -139,9 +240,7 @@ class FrameRenderer:
                 tr.current = min(time_s * tr.fps, tr.n_frames - 1)
                 tr.set_frame(tr.current)
             first = view.tracks[0]
-            cam = view.camera
-            if view.follow:
-                cam = cam.follow(_center(view.tracks, time_s * first.fps))
+            cam = view.camera_at(time_s)
             if view.floor is None:
                 view.floor = ground_height(view.tracks)
             if view.body_size is None:
@@ -162,13 +261,25 @@ class FrameRenderer:
         for view, scene, viewport in scenes:
             self.renderer.render(scene, self.target.msaa, viewport, clear=shared is None, prepared=True)
 
-    def image(self, views: list[View], time_s: float, labels: bool = True) -> np.ndarray:
-        """RGB image (height, width, 3) of the views at ``time_s``."""
+    def image(self, views: list[View], time_s: float, labels: bool = True, frame_overlay: bool = False) -> np.ndarray:
+        """RGB image (height, width, 3) of the views at ``time_s``, with the frame and time if ``frame_overlay``."""
         self.draw(views, time_s)
         img = self.target.read()
         if labels:
             img = draw_labels(img, views)
+        if frame_overlay:
+            from rtedit.render.overlay import draw_caption
+            img = draw_caption(img, caption_at(views))
         return img
+
+    def draw_overlay(self, text: str) -> None:
+        """Write the frame overlay's ``text`` into the resolved image (after :meth:`Target.resolve`)."""
+        from rtedit.render.overlay import caption_image, corner, overlay_scale
+        cap = caption_image(text, overlay_scale(self.size[1]))
+        x, y = corner(self.size, (cap.shape[1], cap.shape[0]))
+        h, w = min(cap.shape[0], self.size[1] - y), min(cap.shape[1], self.size[0] - x)
+        rgba = np.concatenate([cap[:h, :w], np.full((h, w, 1), 255, np.uint8)], axis=-1)[::-1]
+        self.target.texture.write(np.ascontiguousarray(rgba).tobytes(), viewport=(x, self.size[1] - y - h, w, h))
 
     def release(self) -> None:
         """Release the target, and the renderer with everything it made when it is this one's own."""
@@ -176,6 +287,13 @@ class FrameRenderer:
         self.target.release()
         if self._own_renderer:
             self.renderer.release()
+
+
+def caption_at(views: list[View]) -> str:
+    """The frame overlay's text for the frame last drawn: the first character's frame and time."""
+    from rtedit.render.overlay import frame_caption
+    track = next(tr for v in views for tr in v.tracks)
+    return frame_caption(int(round(track.current)), track.fps)
 
 
 def _nice_step(x: float) -> float:
@@ -186,24 +304,30 @@ def _nice_step(x: float) -> float:
     return float(10 ** (exp + 1))
 
 
-def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
-    """View titles and character labels over the image (PIL)."""
-    from PIL import Image, ImageDraw, ImageFont
-    pil = Image.fromarray(img)
-    draw = ImageDraw.Draw(pil)
-    h = img.shape[0]
-    font_size = max(11, int(h / 38))
+def label_font(height: int):
+    """The labels' font for an image ``height`` pixels high and its line height (PIL)."""
+    from PIL import ImageFont
+    font_size = max(11, int(height / 38))
     try:
         font = ImageFont.load_default(size=font_size)
     except TypeError:  # Pillow without FreeType
         font = ImageFont.load_default()
+    return font, font_size * 1.2
+
+
+def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
+    """View titles and character labels over the image (PIL)."""
+    from PIL import Image, ImageDraw
+    pil = Image.fromarray(img)
+    draw = ImageDraw.Draw(pil)
+    font, line_height = label_font(img.shape[0])
     for view in views:
         x, y = view.viewport[:2]
         if view.title:
             draw.text((x + 8, y + 6), view.title, fill=(225, 228, 235), font=font)
         labelled = [tr for tr in view.tracks if tr.layer.label]
         places = label_places(view, labelled, [draw.textlength(tr.layer.label, font=font) for tr in labelled],
-                              font_size * 1.2)
+                              line_height)
         for tr, (lx, ly) in zip(labelled, places):
             draw.text((x + lx, y + ly), tr.layer.label, fill=(240, 240, 245), font=font)
     return np.asarray(pil)
@@ -212,18 +336,41 @@ def draw_labels(img: np.ndarray, views: list[View]) -> np.ndarray:
 def label_places(view: View, tracks: list, widths: list, line_height: float) -> list[tuple[float, float]]:
     """Top-left corners (viewport pixels) of labels centred above each track's highest point.
 
-    A label that would overlap one placed before it moves up a line, so
-    characters standing close together keep readable names.
+    A label that would overlap one placed before it, or another character
+    of the view, moves up until it clears it, so that names stay readable
+    and cover no one, however close the characters stand.
     """
     cam = view.camera_now or view.camera
     _, _, vw, vh = view.viewport
+    bodies = [(tr, screen_box(tr, cam, vw, vh)) for tr in view.tracks]
     placed: list[tuple[float, float, float, float]] = []
     for tr, width in zip(tracks, widths):
         top = tr.positions_at(tr.current)
         anchor = top[np.argmax(top[:, 1])] + np.array([0.0, 0.08 * _body_size(tr), 0.0])
         px, py = cam.project(anchor[None], vw, vh)[0]
         left, top_y = px - width / 2, py - line_height
-        while any(left < r and left + width > l and top_y < b and top_y + line_height > t for l, t, r, b in placed):
-            top_y -= line_height
+        others = placed + [box for other, box in bodies if other is not tr]
+        while True:
+            hit = [t for l, t, r, b in others if left < r and left + width > l and top_y < b and top_y + line_height > t]
+            if not hit:
+                break
+            top_y = min(hit) - line_height
         placed.append((left, top_y, left + width, top_y + line_height))
     return [(left, top_y) for left, top_y, _, _ in placed]
+
+
+def screen_box(track, camera: Camera, width: int, height: int) -> tuple[float, float, float, float]:
+    """(left, top, right, bottom) pixels of what the track draws at its current frame.
+
+    Its points projected, grown by the largest drawn radius (a skeleton's
+    head, a cloud's point size) at their distance.
+    """
+    p = track.positions_at(track.current)
+    px = camera.project(p, width, height)
+    layer = track.layer
+    radius = 0.062 * layer.height if hasattr(layer, "height") else getattr(layer, "size", 0.0)
+    forward = np.asarray(camera.target, dtype=np.float64) - camera.position
+    depth = max(float(((p - camera.position) @ (forward / np.linalg.norm(forward))).min()), 1e-9)
+    grow = radius * height / (2 * np.tan(np.radians(camera.fov) / 2) * depth)
+    (l, t), (r, b) = px.min(axis=0), px.max(axis=0)
+    return float(l - grow), float(t - grow), float(r + grow), float(b + grow)

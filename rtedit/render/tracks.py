@@ -93,11 +93,15 @@ class Track:
     def place(self, offset) -> None:
         """Move the track in world space (side-by-side layouts)."""
         self.offset = np.asarray(offset, dtype=np.float64)
-        self.layer.recon.set_world(world_matrix(self.up, self.offset))
+        self._placed = world_matrix(self.up, self.offset)
+        self.layer.recon.set_world(self._placed)
 
-    def _world(self, p: np.ndarray) -> np.ndarray:
-        m = world_matrix(self.up, self.offset)
-        return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1) @ m
+    def _matrix(self, t: float) -> np.ndarray:
+        """Row-vector world matrix at frame ``t`` (the same for every frame unless a track turns)."""
+        return self._placed
+
+    def _world(self, p: np.ndarray, t: float) -> np.ndarray:
+        return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1) @ self._matrix(t)
 
 
 class CpuTrack(Track):
@@ -113,10 +117,10 @@ class CpuTrack(Track):
         self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
 
     def positions_at(self, t: float) -> np.ndarray:
-        return self._world(_lerp_rows(self.points, t))[:, :3]
+        return self._world(_lerp_rows(self.points, t), t)[:, :3]
 
     def center_at(self, t: float) -> np.ndarray:
-        return self._world(_lerp_rows(self._centroids, t))[:3]
+        return self._world(_lerp_rows(self._centroids, t), t)[:3]
 
     def _set_points(self, points: np.ndarray) -> None:
         self.points = points
@@ -167,11 +171,17 @@ class ModelTrack(Track):
     frames : (start, stop), optional
         Play only these rows of the model (one clip of a joined model);
         ``sources`` then covers just those rows.
+    turn : (angles, pivot), optional
+        Show a prepared clip where its file has it: frame ``t`` is turned
+        by ``-angles[t]`` radians about the vertical through ``pivot``,
+        undoing the preparation's facing (``PreparedClip.turned_by`` about
+        the prepared clip's first root position), as the processed result
+        is. Without it the view shows the prepared (turned) clip.
     """
 
     def __init__(self, ctx, model, *, components=None, weights=None, offsets=None, keep_residual: bool = False,
                  sources=None, frames=None, label: str = "", color=None, up: str = "y",
-                 point_size: float | None = None):
+                 point_size: float | None = None, turn=None):
         fd = model.data_
         if fd.representation not in ("points", "markers"):
             raise ValueError(f"the GPU path draws point-based models, not {fd.representation!r}")
@@ -205,14 +215,34 @@ class ModelTrack(Track):
         else:
             self.root = np.zeros((self.n_frames, 3))
             self.layer = cloud_layer(recon, fd.x.reshape(fd.n_frames, n_points, 3), point_size, label)
+        self._turn = None
+        if turn is not None:
+            angles = np.unwrap(np.asarray(turn[0], dtype=np.float64).reshape(-1))  # frames interpolate
+            if angles.shape[0] != self.n_frames:
+                raise ValueError(f"turn has {angles.shape[0]} angles for {self.n_frames} frames")
+            pivot = np.asarray(turn[1], dtype=np.float64) * np.array([1.0, 0.0, 1.0])
+            self._turn = (angles[:, None], pivot)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
+
+    def _matrix(self, t: float) -> np.ndarray:
+        if self._turn is None:
+            return self._placed
+        angles, pivot = self._turn
+        a = -float(_lerp_rows(angles, t)[0])
+        c, s = np.cos(a), np.sin(a)
+        m = np.eye(4)
+        m[0, 0], m[0, 2], m[2, 0], m[2, 2] = c, -s, s, c  # row vectors: +Z turns towards +X for a > 0
+        m[3, :3] = pivot - pivot @ m[:3, :3]
+        return m @ self._placed
 
     def coefficients(self, t: float) -> np.ndarray:
         """``c(t) = mask * (weights * u(t) + offsets)``, shape (k,)."""
         return self.mask * (self.weights * _lerp_rows(self.sources, t) + self.offsets)
 
     def set_frame(self, t: float) -> None:
+        if self._turn is not None:
+            self.layer.recon.set_world(self._matrix(t))
         self.layer.recon.set_frame(self.coefficients(t), _lerp_rows(self.root, t),
                                    None if self.residual is None else _lerp_rows(self.residual, t))
 
@@ -222,14 +252,14 @@ class ModelTrack(Track):
         p = (self.model.mean_ + self.model.mixing_ @ c).reshape(n_points, 3)
         if self.residual is not None:
             p = p + _lerp_rows(self.residual, t)
-        return self._world(p + _lerp_rows(self.root, t))[:, :3]
+        return self._world(p + _lerp_rows(self.root, t), t)[:, :3]
 
     def center_at(self, t: float) -> np.ndarray:
         mean, mixing, residual = self._centroid_basis
         p = mean + mixing @ self.coefficients(t) + _lerp_rows(self.root, t)
         if residual is not None:
             p = p + _lerp_rows(residual, t)
-        return self._world(p)[:3]
+        return self._world(p, t)[:3]
 
 
 class PointsTrack(CpuTrack):
@@ -281,4 +311,4 @@ class MeshTrack(Track):
 
     def positions_at(self, t: float) -> np.ndarray:
         c = self.weights * _lerp_rows(self.sources, t)
-        return self._world(self.mean + np.tensordot(self.mixing, c, axes=(2, 0)))[:, :3]
+        return self._world(self.mean + np.tensordot(self.mixing, c, axes=(2, 0)), t)[:, :3]

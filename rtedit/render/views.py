@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rtedit.motion.motion import Motion
-from rtedit.render.compose import View, arrange_side_by_side, frame_view, grid_viewports
+from rtedit.render.compose import View, arrange_in_lanes, camera_angles, frame_view, grid_viewports
 from rtedit.render.layers import PALETTE
 from rtedit.render.tracks import ModelTrack, MotionTrack, PointsTrack
 
@@ -19,13 +19,19 @@ def track_for(ctx, data, *, label: str = "", color=None, up: str = "y"):
 
 def motions_view(ctx, items: list, size: tuple[int, int], *, labels=None, camera: dict | None = None,
                  up: str = "y", ground: bool = True, follow: bool = True, overlay: bool = False) -> list[View]:
-    """One view of one or more motions, labelled: side by side, or overlaid where they are."""
+    """One view of one or more motions, labelled: each in its own lane, or overlaid where they are.
+
+    The lanes (:func:`~rtedit.render.compose.lane_offsets`) run left to right
+    as the camera sees them: A, B, then a result, in their colours
+    (``COLOURS``: base, style, result).
+    """
     labels = labels or [""] * len(items)
     tracks = [track_for(ctx, d, label=l, color=COLOURS[i % len(COLOURS)], up=up)
               for i, (d, l) in enumerate(zip(items, labels))]
+    camera = camera or {}
     if not overlay:
-        arrange_side_by_side(tracks)
-    cam = frame_view(tracks, size, **(camera or {}))
+        arrange_in_lanes(tracks, camera_angles(camera.get("preset", "three-quarter"), camera.get("yaw"))[0])
+    cam = frame_view(tracks, size, follow=follow, **camera)
     return [View(tracks, cam, (0, 0) + tuple(size), follow=follow, ground=ground)]
 
 
