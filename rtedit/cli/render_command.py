@@ -54,6 +54,8 @@ def add_render(sub) -> None:
     p.add_argument("--no-ground", action="store_true")
     p.add_argument("--fixed-camera", action="store_true", help="do not follow the character")
     p.add_argument("--overlay", action="store_true", help="draw several motions on top of each other")
+    p.add_argument("--frame-overlay", action="store_true",
+                   help="draw the frame number and time in the bottom-left corner")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
     p.add_argument("--force", action="store_true")
@@ -117,15 +119,15 @@ def run_render(args) -> int:
             frame = n // 2 if args.frame is None else args.frame
             if not 0 <= frame < n:
                 raise RteditError(f"--frame {frame} is past the end: the clip has {n} frames (0 to {n - 1})")
-            encode.write_png(fr.image(views, frame / frames.fps), args.output, force=args.force,
-                             inputs=tuple(args.inputs))
+            encode.write_png(fr.image(views, frame / frames.fps, frame_overlay=args.frame_overlay), args.output,
+                             force=args.force, inputs=tuple(args.inputs))
         else:
             if args.frame is not None:
                 raise RteditError("--frame is for PNG output; a video renders the whole clip")
             fps = encode.DEFAULT_FPS[kind] if args.fps is None else args.fps
             count = encode.frame_count(duration, fps)
-            encode.write_video((fr.image(views, i / fps) for i in range(count)), count, args.output, fps,
-                               force=args.force, inputs=tuple(args.inputs))
+            encode.write_video((fr.image(views, i / fps, frame_overlay=args.frame_overlay) for i in range(count)),
+                               count, args.output, fps, force=args.force, inputs=tuple(args.inputs))
     finally:
         fr.release()
     return 0
