@@ -237,3 +237,17 @@ def app_workdir() -> Path:
     import sys
     return Path(sys.argv[2])
 
+
+
+def scenario_analysis(ctx, app, out):
+    """The Analysis panel shows rtedit analyze's figures for the open model."""
+    from rtedit.analysis.metrics import component_table
+    s = app.session
+    settle(ctx, app)
+    s.wait()
+    ctx.yield_(3)
+    show(ctx, "Analysis")
+    ctx.yield_(3)
+    out["rows"] = s.results.analysis
+    out["expected"] = component_table(s.results.model)
+    out["drawn"] = app.probe.get("analysis_drawn")

@@ -75,3 +75,11 @@ def test_sigterm_quits_cleanly_and_keeps_only_unsaved_work(display, workdir, tmp
     recovered = json.loads((state / "recovery.json").read_text())["edits"]
     assert {"op": "scale", "component": 2, "factor": 0.25, "frames": None, "fade": 0.2} in recovered
     assert r["weights"][2] == 0.25
+
+
+def test_the_analysis_panel_shows_what_rtedit_analyze_prints(display, workdir, tmp_path):
+    r = scenario("editor.analysis", display, workdir, tmp_path)
+    assert r["drawn"] == [5, ["variance", "style score", "spread", "d_emotion", "legs", "arms", "spine and head"]]
+    assert r["rows"] == r["expected"] and len(r["rows"]) == 5
+    assert {"style_score", "spread_ratio", "d_emotion", "d_region[legs]"} <= set(r["rows"][0])
+    assert sum(row["style"] for row in r["rows"]) >= 1

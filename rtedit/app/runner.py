@@ -15,7 +15,8 @@ import time
 import numpy as np
 
 from rtedit.app import actions, chrome
-from rtedit.app.panels import components, curves, edits, errors, file, main_view, timeline, transfer, weights
+from rtedit.app.panels import (analysis, components, curves, edits, errors, file, main_view, timeline, transfer,
+                               weights)
 from rtedit.app.session import Session, state_folder
 from rtedit.app.ui_state import UiState
 from rtedit.errors import RteditError
@@ -23,6 +24,7 @@ from rtedit.errors import RteditError
 PANELS = (  # (window label, dock space, panel)
     ("Main view", "MainDockSpace", main_view.draw),
     ("Components", "GridSpace", components.draw),
+    ("Analysis", "AnalysisSpace", analysis.draw),
     ("Weights", "RightSpace", weights.draw),
     ("Edits", "RightBottom", edits.draw),
     ("File", "RightBottom", file.draw),
@@ -214,6 +216,7 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
         hello_imgui.DockingSplit("MainDockSpace", "RightSpace", imgui.Dir.right, 0.34),
         hello_imgui.DockingSplit("RightSpace", "RightBottom", imgui.Dir.down, 0.50),
         hello_imgui.DockingSplit("MainDockSpace", "GridSpace", imgui.Dir.right, 0.45),
+        hello_imgui.DockingSplit("GridSpace", "AnalysisSpace", imgui.Dir.down, 0.32),
     ]
 
     def window(label, space, panel):

@@ -137,6 +137,7 @@ class Results:
     processed_for: EditState | None = None
     scores: np.ndarray | None = None
     key: tuple | None = None       # the decomposition key the model belongs to
+    analysis: list | None = None   # the paper's 4.3 figures per component (rtedit analyze's table)
 
 
 class Session:
@@ -326,6 +327,17 @@ class Session:
         self.state = self.state.sized(model.n_components_)
         self.version += 1
         self.refresh()
+        self._analyse(model)
+
+    def _analyse(self, model) -> None:
+        """The per-component figures of ``rtedit analyze`` for the Analysis panel, on the worker."""
+        from rtedit.analysis.metrics import component_table
+
+        def done(table):
+            if self.results.model is model:
+                self.results = replace(self.results, analysis=table)
+
+        self._submit("analysing", lambda: component_table(model), done)
 
     # ----- edits with undo -----------------------------------------------------------------
     def apply(self, new_state: EditState, *, record_undo: bool = True) -> None:

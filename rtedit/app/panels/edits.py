@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 from rtedit.app import actions
 from rtedit.app.session import Session
@@ -50,17 +51,38 @@ def _records(s: Session) -> None:
     if not records and s.state.transfer is None:
         imgui.text("no edits: the result is the input")
     for r in records:
-        d = r.to_dict()
-        comp = f" component {d['component'] + 1}" if "component" in d else ""
-        comp += f" components {group_name(d['components'])}" if "components" in d else ""
-        rest = ", ".join(f"{k} {v}" for k, v in d.items()
-                         if k not in ("op", "component", "components") and v is not None)
-        imgui.bullet_text(f"{d['op']}{comp}" + (f": {rest}" if rest else ""))
+        imgui.bullet_text(record_text(r.to_dict()))
     if s.state.transfer is not None:
         t = s.state.transfer
         comps = t.components if t.components == "auto" else ",".join(str(c + 1) for c in t.components)
         imgui.bullet_text(f"transfer B -> A: components {comps}, {t.align_dof}, {t.timing} timing, "
                           f"lambda {s.state.amount:.2f}")
+
+
+def record_text(d: dict) -> str:
+    """An edit record for people: ``scale component 2 x1.92, frames 10:80 (fade 0.2 s)``."""
+    parts = [d["op"].replace("_", " ")]
+    if "component" in d:
+        parts.append(f"component {d['component'] + 1}")
+    if "components" in d:
+        parts.append(f"components {group_name(d['components'])}")
+    text = " ".join(parts)
+    details = []
+    if "factor" in d:
+        details.append(f"x{d['factor']:.3g}")
+    if "amount" in d:
+        details.append(f"{d['amount']:+.3g} sd")
+    if d.get("weights"):
+        details.append("weights " + ", ".join(f"{w:.3g}" for w in d["weights"]))
+    if "source" in d:
+        details.append(f"frames {d['source'][0]}:{d['source'][1]} to frame {d['target']}")
+    if "model" in d:
+        details.append(f"from {Path(d['model']).name}, gain {d['gain']:.3g}")
+    if d.get("frames") is not None:
+        details.append(f"frames {d['frames'][0]}:{d['frames'][1]}")
+    if d.get("fade") and (d.get("frames") is not None or "source" in d):
+        details.append(f"fade {d['fade']:.2g} s")
+    return text + (": " + ", ".join(details) if details else "")
 
 
 def _merge_controls(s: Session, ui: UiState) -> None:
