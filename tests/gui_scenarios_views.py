@@ -23,6 +23,16 @@ XIA = ("xia/neutral_01_000.bvh", "xia/depressed_13_000.bvh")
 
 def make_session(name, workdir):
     from rtedit.cli.app_commands import demo_session
+    if name == "late":  # opened, still decomposing when the window comes up
+        import threading
+
+        from rtedit.app.session import Session
+        from rtedit.synth import generate
+        s = Session(autosave=False)
+        s.held = threading.Event()  # keeps the one worker busy, as a slow machine would
+        s._submit("held", s.held.wait, lambda _: None)
+        s.open_motions([generate("walk", cycles=3), generate("sneak", cycles=3)], ["walk", "sneak"])
+        return s
     if name != "lane":
         return demo_session()
     from rtedit.app.session import Session
@@ -209,3 +219,16 @@ def scenario_overlay(ctx, app, out):
     out["changed_outside"] = int(changed[~inside].sum())
     out["caption_matches"] = bool(np.array_equal(after[y:y + cap.shape[0], x:x + cap.shape[1]], cap))
     out["frame"] = float(track.current)
+
+
+def scenario_late(ctx, app, out):
+    """The window comes up before the result: once it is there, the view shows its lane too."""
+    ctx.yield_(5)
+    out["result_at_start"] = bool(app.views.main_views_drawn and len(app.views.main_views_drawn[0].tracks) == 3)
+    app.session.held.set()
+    wait_processed(ctx, app)
+    app.ui.playback.playing = False
+    ctx.yield_(3)
+    view, cam, size = _view(app)
+    out["size"] = list(size)
+    out["boxes"] = [_screen_box(tr, cam, size) for tr in view.tracks]

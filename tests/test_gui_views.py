@@ -91,3 +91,11 @@ def test_frame_overlay_toggle_writes_the_frame_into_the_corner_only(display, wor
     assert r["toggle"]
     assert r["text"] == f"frame {round(r['frame'])}  {round(r['frame']) / 120:.2f} s"
     assert r["changed_inside"] > 50 and r["changed_outside"] == 0 and r["caption_matches"]
+
+
+def test_a_result_that_comes_after_the_window_is_framed_too(display, workdir, tmp_path):
+    r = scenario("views.late", display, workdir, tmp_path)
+    assert not r["result_at_start"] and len(r["boxes"]) == 3
+    w, h = r["size"]
+    for left, top, right, bottom in r["boxes"]:
+        assert 0 < left and right < w and 0 < top and bottom < h, (r["boxes"], r["size"])

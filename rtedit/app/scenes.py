@@ -43,6 +43,7 @@ class EditorScenes:
         self.groups = None  # the shown components (after merges) of the grid and the Edits panel
         self.grid_key = None  # what the grid was built for: results, size, records
         self.main_camera = None  # the main view's framing (target, distance); the interface sets the angles
+        self.framed_result = False  # whether the framing saw a result (its lane) too
         self._main_key = None
         self._main_view = None
         self.shown_amount: float | None = None  # lambda the preview plays while it is animated
@@ -75,6 +76,7 @@ class EditorScenes:
         tracks = self.inputs + ([result] if result else [])
         if tracks:
             self.main_camera = frame_view(tracks, size, yaw=yaw, pitch=pitch, follow=follow)
+            self.framed_result = result is not None
 
     def _rebuild_inputs(self) -> None:
         s = self.session

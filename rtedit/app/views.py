@@ -84,6 +84,8 @@ class ViewTargets:
             if scenes.main_camera is None:
                 return None
             c.zoom, c.pan, c.reframe = 1.0, (0.0, 0.0, 0.0), False
+        elif not scenes.framed_result and scenes.result_track() is not None:
+            scenes.frame(size, c.yaw, c.pitch, c.follow)  # the result came after the framing: its lane too
         base = scenes.main_camera
         target = tuple(float(t + p) for t, p in zip(base.target, c.pan))
         return Camera(target, base.distance * c.zoom, c.yaw, c.pitch, base.fov)
