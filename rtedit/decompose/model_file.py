@@ -130,7 +130,8 @@ def _meta(z) -> dict:
         fail(f"params.{unknown[0]}", "is not a MotionICA parameter")
     checks = {"n_components": (lambda v: v is None or (_int(v) and 1 <= v < 2 ** 31), "null or a whole number >= 1"),
               "variance": (lambda v: _num(v) and 0 < v <= 1, "a number in (0, 1]"),
-              "representation": (lambda v: v in REPRESENTATIONS, f"one of {', '.join(REPRESENTATIONS)}"),
+              "representation": (lambda v: isinstance(v, str) and v in REPRESENTATIONS,
+                                 f"one of {', '.join(REPRESENTATIONS)}"),
               "random_state": (lambda v: _int(v) and 0 <= v < 2 ** 32, "a whole number 0 .. 2**32 - 1"),
               "max_iter": (lambda v: _int(v) and 1 <= v < 2 ** 31, "a whole number >= 1"),
               "tol": (lambda v: _num(v) and v > 0, "a positive number")}
@@ -140,7 +141,7 @@ def _meta(z) -> dict:
     need(meta, "n_iter", "", lambda v: _int(v) and v >= 0, "a whole number >= 0")
     need(meta, "converged", "", lambda v: isinstance(v, bool), "true or false")
     need(meta, "retries", "", lambda v: isinstance(v, list) and all(isinstance(r, str) for r in v), "a list of text")
-    need(meta, "representation", "", lambda v: v in REPRESENTATIONS or v in ("markers", "raw"),
+    need(meta, "representation", "", lambda v: isinstance(v, str) and (v in REPRESENTATIONS or v in ("markers", "raw")),
          f"one of {', '.join(REPRESENTATIONS)}, markers, raw")
     need(meta, "frame_ranges", "", lambda v: isinstance(v, list) and v and all(
         isinstance(r, list) and len(r) == 2 and _int(r[0]) and _int(r[1]) and 0 <= r[0] < r[1] for r in v),

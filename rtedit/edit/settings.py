@@ -308,7 +308,8 @@ def _check_transfer(t: TransferSpec) -> None:
     if not _finite(t.amount):
         raise SettingsError(f"transfer.amount must be a finite number, not {t.amount!r}", ("transfer", "amount"))
     if t.timing not in ("base", "style"):
-        raise SettingsError(f"transfer.timing must be 'base' or 'style', not {_shown(t.timing)}", ("transfer", "timing"))
+        raise SettingsError(f"transfer.timing must be 'base' or 'style', not {_shown(t.timing)}",
+                            ("transfer", "timing"))
     if not (_finite(t.fade) and t.fade >= 0):
         raise SettingsError(f"transfer.fade must be a number of seconds >= 0, not {t.fade!r}", ("transfer", "fade"))
     if t.band is not None and not (isinstance(t.band, int) and t.band >= 1):

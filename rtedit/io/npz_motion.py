@@ -163,7 +163,7 @@ def points_from(z: "NpzContents", prefix: str = "", *, kind_key: str = "kind", o
     fps = z.rate(f"{prefix}fps")
     names = None
     if not optional or f"{prefix}names" in z:
-        names = z.strings(f"{prefix}names", n_points)
+        names = z.strings(f"{prefix}names", n_points, f"per point of key '{prefix}positions'")
     regions = {}
     if not optional or f"{prefix}regions" in z:
         key = f"{prefix}regions"
@@ -255,11 +255,11 @@ class NpzContents:
             self.fail(key, f"must be one string, not {_described(a)}")
         return _as_text(a[()], self, key)
 
-    def strings(self, key: str, n: int) -> tuple:
-        """A 1-d array of ``n`` strings."""
+    def strings(self, key: str, n: int, per: str) -> tuple:
+        """A 1-d array of ``n`` strings, one ``per`` (what ``n`` counts, for the message)."""
         a = self.get(key)
         if a.shape != (n,) or (n and a.dtype.kind not in "US"):
-            self.fail(key, f"must be {n} strings (one per point), not {_described(a)}")
+            self.fail(key, f"must be {n} strings (one {per}), not {_described(a)}")
         return tuple(_as_text(v, self, key, i) for i, v in enumerate(a))
 
     def number(self, key: str) -> float:
