@@ -7,7 +7,7 @@ import os
 import signal
 from pathlib import Path
 
-from imgui_bundle import hello_imgui
+from imgui_bundle import hello_imgui, imgui
 
 from gui_scenarios import settle, show, wait_processed
 from rtedit.app.session import Session
@@ -117,19 +117,24 @@ def scenario_animate(ctx, app, out):
 
 
 def scenario_layout(ctx, app, out):
-    """At 1280x720 every control can be scrolled to and pressed."""
+    """At 1280x720 every control is in view, or in reach of a scrollbar the user can see."""
     settle(ctx, app)
     unreachable = []
     for panel, labels in CONTROLS.items():
         show(ctx, panel)
+        window = imgui.internal.find_window_by_name(_label(panel))
         for label in labels:
             ref = f"**/{label}"
             if not ctx.item_exists(ref):
                 unreachable.append(f"{panel}: {label} (missing)")
                 continue
+            window.scroll = imgui.ImVec2(0, 0)
+            ctx.yield_(1)
             ctx.item_make_visible(ref, 0)
             ctx.yield_(1)
-            if not ctx.item_is_visible(ref):
+            hidden_x = window.scroll.x > 0 and not window.scrollbar_x
+            hidden_y = window.scroll.y > 0 and not window.scrollbar_y
+            if not ctx.item_is_visible(ref) or hidden_x or hidden_y:
                 unreachable.append(f"{panel}: {label}")
     out["unreachable"] = unreachable
     show(ctx, "Weights")

@@ -163,7 +163,7 @@ class EditorApp:
         self.shortcuts()
 
 
-def _docked_without_background(window, fn):
+def _docked_without_background(name: str, fn):
     """``fn`` for a dockable window that has no background of its own while docked.
 
     Docked windows tile the screen without overlapping, so the window clear (in
@@ -172,12 +172,15 @@ def _docked_without_background(window, fn):
     Floating windows keep theirs. Every panel scrolls both ways rather than cut a control off.
     """
     def call():
-        from imgui_bundle import imgui
+        from imgui_bundle import hello_imgui, imgui
         fn()
         flags = imgui.WindowFlags_.horizontal_scrollbar.value
         if imgui.is_window_docked():
             flags |= imgui.WindowFlags_.no_background.value
-        window.imgui_window_flags = flags
+        # The runner keeps its own copies of the windows: set the flags on the live one.
+        for w in hello_imgui.get_runner_params().docking_params.dockable_windows:
+            if chrome.panel_name(w.label) == name:
+                w.imgui_window_flags = flags
     return call
 
 
@@ -220,10 +223,9 @@ def runner_params(app: EditorApp, *, size=(1600, 960), title: str = "rtedit"):
     ]
 
     def window(label, space, panel):
-        w = hello_imgui.DockableWindow(label, space)
-        w.gui_function = _docked_without_background(w, app.guarded(chrome.panel_name(label),
-                                                                    lambda: panel(app.session, app.ui)))
-        return w
+        name = chrome.panel_name(label)
+        draw = app.guarded(name, lambda: panel(app.session, app.ui))
+        return hello_imgui.DockableWindow(label, space, _docked_without_background(name, draw))
 
     params.docking_params.dockable_windows = [window(*p) for p in PANELS]
     return params
