@@ -261,6 +261,20 @@ def test_next_record_pointer_inside_the_record(tmp_path):
                    rf"{r['next'] + 2}, but this record ends at byte \d+$")
 
 
+def test_records_ending_early_name_the_place(tmp_path):
+    # A next-record offset of 0 (or a name length of 0) ends the records; what is then
+    # missing is named with the byte where they ended.
+    path = _small(tmp_path)
+    r = _record(path, "POINT", "UNITS")
+    _patch(path, r["next"], "<H", 0)
+    _refused(path, rf"^byte {r['next']}: the parameter records end here \(parameter UNITS \(group id 1\) gives "
+                   r"0 as the offset of the next record\), and the POINT group has no RATE parameter$")
+    path = _small(tmp_path)
+    _patch(path, r["start"], "b", 0)
+    _refused(path, rf"^byte {r['start']}: the parameter records end here \(a name length of 0\), and the "
+                   r"POINT group has no RATE parameter$")
+
+
 def test_group_id_without_group(tmp_path):
     path = _small(tmp_path)
     start = _record(path, "POINT", "RATE")["start"]

@@ -218,7 +218,7 @@ def _check(path, f, size: int, head: bytes) -> C3DLayout:
 
     # --- POINT group against the header ---
     if not any(g == "POINT" for g, _ in params):
-        _fail(path, "the parameter section has no POINT group")
+        _fail(path, f"{params.end}, and there is no POINT group")
     used = _scalar(path, params, "POINT", "USED", (2,), required=True)
     if used < 0:
         _fail(path, f"{params['POINT', 'USED'].where} is {used}, expected a count of points")
@@ -320,7 +320,7 @@ def _check(path, f, size: int, head: bytes) -> C3DLayout:
 def _check_rotations(path, params, n_frames: int, rate: float, size: int) -> None:
     for name in ("USED", "DATA_START"):
         if ("ROTATION", name) not in params:
-            _fail(path, f"the ROTATION group has no {name} parameter")
+            _fail(path, f"{params.end}, and the ROTATION group has no {name} parameter")
     used = _scalar(path, params, "ROTATION", "USED", (2,))
     if used < 0:
         _fail(path, f"{params['ROTATION', 'USED'].where} is {used}, expected a count")
@@ -332,7 +332,7 @@ def _check_rotations(path, params, n_frames: int, rate: float, size: int) -> Non
         ratio = _scalar(path, params, "ROTATION", "RATE", (4,)) / rate
         where = params["ROTATION", "RATE"].where
     else:
-        _fail(path, "the ROTATION group has neither RATIO nor RATE")
+        _fail(path, f"{params.end}, and the ROTATION group has neither RATIO nor RATE")
     if not (math.isfinite(ratio) and 0 <= ratio <= MAX_ROTATION_RATIO):
         _fail(path, f"{where} makes {ratio:g} rotation samples per frame, expected 0 to {MAX_ROTATION_RATIO}")
     if n_frames * int(ratio) > size:  # ezc3d makes every sample, even of no rotations
@@ -357,7 +357,7 @@ def _scalar(path, params, group: str, name: str, types, *, required: bool = Fals
     p = params.get((group, name))
     if p is None:
         if required:
-            _fail(path, f"the {group} group has no {name} parameter")
+            _fail(path, f"{params.end}, and the {group} group has no {name} parameter")
         return 0
     if p.type not in types:
         _fail(path, f"{p.where} has data type {p.type}, expected {' or '.join(map(str, types))}")
@@ -380,7 +380,17 @@ def _concatenated(path, params, group: str, name: str, types) -> list:
     return values
 
 
-def _walk_parameters(path, r: _Reader, pstart: int) -> dict:
+class _Parameters(dict):
+    """(GROUP, NAME) -> Parameter, and ``end``: where and why the records end.
+
+    A missing parameter is named with that place: a damaged next-record offset
+    of 0 or name length of 0 ends the records early.
+    """
+
+    end = ""
+
+
+def _walk_parameters(path, r: _Reader, pstart: int) -> _Parameters:
     """Every group and parameter record; raise at the first one out of bounds."""
     end = len(r.buf)
     at = lambda i: pstart + i  # file offset of a section offset
@@ -393,6 +403,7 @@ def _walk_parameters(path, r: _Reader, pstart: int) -> dict:
                         "a closing record")
         nlen = r.int8(pos)
         if nlen == 0:
+            end = f"byte {at(pos)}: the parameter records end here (a name length of 0)"
             break
         gid = r.int8(pos + 1)
         kind = "group" if gid < 0 else "parameter"
@@ -467,9 +478,12 @@ def _walk_parameters(path, r: _Reader, pstart: int) -> dict:
         else:
             records.append((gid, name, at(pos), ptype, dims, values))
         if not nxt:
+            end = (f"byte {at(off_pos)}: the parameter records end here ({what} gives 0 as the "
+                   "offset of the next record)")
             break
         pos = nxt
-    params = {}
+    params = _Parameters()
+    params.end = end
     for gid, name, offset, ptype, dims, values in records:
         if gid not in groups:
             _fail(path, f"byte {offset}: parameter {name} belongs to group id {gid}, which no group "
