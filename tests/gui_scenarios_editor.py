@@ -256,3 +256,16 @@ def scenario_analysis(ctx, app, out):
     out["rows"] = s.results.analysis
     out["expected"] = component_table(s.results.model)
     out["drawn"] = app.probe.get("analysis_drawn")
+
+
+def scenario_grid_k8(ctx, app, out):
+    """After re-decomposing to k = 8 every grid title fits its cell."""
+    from rtedit.edit.settings import Decomposition
+    s = app.session
+    settle(ctx, app)
+    s.redecompose(Decomposition(n_components=8))
+    wait_processed(ctx, app)
+    app.probe.pop("grid_titles", None)
+    ctx.yield_(5)
+    out["k"] = s.results.model.n_components_
+    out["titles"] = {int(c): list(v) for c, v in app.probe.get("grid_titles", {}).items()}

@@ -83,3 +83,16 @@ def test_the_analysis_panel_shows_what_rtedit_analyze_prints(display, workdir, t
     assert r["rows"] == r["expected"] and len(r["rows"]) == 5
     assert {"style_score", "spread_ratio", "d_emotion", "d_region[legs]"} <= set(r["rows"][0])
     assert sum(row["style"] for row in r["rows"]) >= 1
+
+
+def test_grid_titles_fit_their_cells_at_k8(display, workdir, tmp_path):
+    r = scenario("editor.grid_k8", display, workdir, tmp_path)
+    assert r["k"] == 8 and len(r["titles"]) == 9
+    for title, width, cell in r["titles"].values():
+        assert title and width <= cell - 12
+
+
+def test_a_long_title_is_shortened_with_an_ellipsis():
+    from rtedit.app.panels.components import fit_title
+    assert fit_title("component 3 (12 %)", 200, len) == "component 3 (12 %)"
+    assert fit_title("component 3 (12 %)", 10, len) == "compone..."

@@ -8,6 +8,17 @@ from rtedit.app.ui_state import UiState
 from rtedit.render.views import group_name
 
 
+def fit_title(title: str, width: float, measure) -> str:
+    """``title`` shortened with an ellipsis to fit ``width`` pixels (cells are small at k = 8 and more)."""
+    if measure(title) <= width:
+        return title
+    for cut in range(len(title) - 1, 0, -1):
+        short = title[:cut].rstrip() + "..."
+        if measure(short) <= width:
+            return short
+    return ""
+
+
 def draw(session: Session, ui: UiState) -> None:
     from imgui_bundle import imgui
     s, views = session, ui.views
@@ -38,7 +49,9 @@ def draw(session: Session, ui: UiState) -> None:
                                imgui.ImVec2(origin.x + x + w - 1, origin.y + y + h - 1), SELECTED_ABGR, rounding=0.0,
                                thickness=2.0)
         colour = SELECTED_ABGR if cell == ui.selected else TEXT_ABGR
+        title = fit_title(title, w - 12, lambda t: imgui.calc_text_size(t).x)
         draw_list.add_text(imgui.ImVec2(origin.x + x + 6, origin.y + y + 4), colour, title)
+        ui.probe.setdefault("grid_titles", {})[cell] = (title, imgui.calc_text_size(title).x, w)
     if not imgui.is_item_hovered():
         return
     mouse = imgui.get_io().mouse_pos
