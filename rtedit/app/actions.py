@@ -50,6 +50,19 @@ def loop_span(session: Session) -> tuple[float, float]:
     return min(loop[0] / fps, end), min((loop[1] - 1) / fps, end)
 
 
+def status_text(session: Session, ui: UiState) -> str:
+    """What the main view shows as the result, in words that match what the worker is doing."""
+    if ui.playback.animate_amount and session.state.transfer is not None:
+        return f"result: preview, lambda animated (Export writes lambda {session.state.amount:.2f})"
+    if session.processed_is_current:
+        return "result: processed (what Export writes)"
+    if session.busy == "decomposing":
+        return "result: the previous decomposition's preview (decomposing...)"
+    if session.busy == "post-processing":
+        return "result: PREVIEW, unprocessed (post-processing...)"
+    return "result: preview"
+
+
 def step(session: Session, ui: UiState, frames: int) -> None:
     ui.playback.playing = False
     ui.playback.time = float(np.clip(ui.playback.time + frames / fps_of(session), 0, duration(session)))

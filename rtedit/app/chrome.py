@@ -11,7 +11,8 @@ from rtedit.app.ui_state import UiState
 
 NOTICE_SECONDS = 8.0
 KEYS = (("Space", "play / pause"), ("Left / Right", "step a frame"), ("Home / End", "first / last frame"),
-        ("F", "frame all in the main view"), ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z", "redo"),
+        ("F", "frame all in the main view"), ("Keypad 1 3 7", "front / side / top view"),
+        ("Left drag", "orbit"), ("Middle or Shift+left drag", "pan"), ("Wheel", "zoom"), ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z", "redo"),
         ("Ctrl+O", "open"), ("Ctrl+S", "save the project"))
 
 

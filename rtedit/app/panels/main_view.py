@@ -10,6 +10,7 @@ the characters or stay fixed, and the frame-number overlay.
 
 from __future__ import annotations
 
+from rtedit.app import actions
 from rtedit.app.session import Session
 from rtedit.app.ui_state import UiState
 
@@ -22,10 +23,8 @@ def draw(session: Session, ui: UiState) -> None:
     from imgui_bundle import imgui
     views = ui.views
     drawn = views.main_views_drawn if views is not None else []
-    status = "no motion open" if not drawn else (
-        "result: processed (what Export writes)" if session.processed_is_current else
-        "result: PREVIEW, unprocessed (post-processing is running)" if session.working else "result: preview")
-    imgui.text(f"{status}   {ui.fps():5.1f} fps" + (f"   {session.busy}..." if session.busy else ""))
+    status = actions.status_text(session, ui) if drawn else "no motion open"
+    imgui.text(f"{status}   {ui.fps():5.1f} fps")
     _toolbar(ui, drawn)
     avail = imgui.get_content_region_avail()
     if views is not None:
