@@ -15,28 +15,58 @@ import numpy as np
 from rtedit.decompose.style_scores import auto_components, spread_ratios, style_scores
 from rtedit.motion.dtw import warping_path
 
-SKELETON_REGIONS = {
-    "legs": ("HipJoint", "UpLeg", "Leg", "Foot", "ToeBase"),
-    "arms": ("Shoulder", "Arm", "ForeArm", "Hand", "Finger", "Thumb", "Index"),
-    "spine and head": ("LowerBack", "Spine", "Neck", "Head"),
-}
+REGIONS = ("legs", "arms", "spine and head")
+
+
+def skeleton_regions(skeleton) -> dict[str, list[int]]:
+    """Joint indices of each region, found by role (End Sites excluded).
+
+    Legs: each hip, the joints between the pelvis and it (a CMU
+    ``LHipJoint``) and all below it. Arms: each clavicle (else shoulder),
+    the joints between the spine and it, and all below. Spine and head:
+    the other joints below the pelvis. The pelvis itself is in none.
+    """
+    from rtedit.motion.roles import roles_of
+    roles = roles_of(skeleton)
+    pelvis = roles.get("pelvis")
+    head_path = set()
+    j = roles.get("head")
+    while j is not None and j >= 0:
+        head_path.add(j)
+        j = int(skeleton.parents[j])
+
+    def limb(top: int | None) -> set:
+        if top is None:
+            return set()
+        out = {top} | set(skeleton.descendants(top))
+        j = int(skeleton.parents[top])
+        while j >= 0 and j != pelvis and j not in head_path:
+            out.add(j)
+            j = int(skeleton.parents[j])
+        return out
+
+    legs = limb(roles.get("left_hip")) | limb(roles.get("right_hip"))
+    arms = set()
+    for side in ("left", "right"):
+        top = roles.get(f"{side}_clavicle")
+        arms |= limb(top if top is not None else roles.get(f"{side}_shoulder"))
+    rest = set(skeleton.descendants(pelvis)) - legs - arms if pelvis is not None else set()
+    body = set(int(j) for j in skeleton.body_joints)
+    return {"legs": sorted(legs & body), "arms": sorted(arms & body), "spine and head": sorted(rest & body)}
 
 
 def regions_of(data) -> dict[str, np.ndarray]:
     """Point indices (rows of the position array) of each region.
 
-    Skeletons: legs, arms, spine and head (joint name groups, End Sites
+    Skeletons: legs, arms, spine and head (by joint role, End Sites
     excluded). Markers: the file's own regions.
     """
     if data.representation == "markers":
         return {k: np.array(v) for k, v in data.reference.regions.items()}
     sk = data.reference.skeleton
-    body = sk.body_joints
-    out = {}
-    for region, parts in SKELETON_REGIONS.items():
-        idx = [k for k, j in enumerate(body) if any(p in sk.names[j] for p in parts)]
-        out[region] = np.array(idx)
-    return out
+    row = {int(j): k for k, j in enumerate(sk.body_joints)}
+    return {region: np.array([row[j] for j in joints], dtype=np.int64)
+            for region, joints in skeleton_regions(sk).items()}
 
 
 def _region_points(model, x: np.ndarray) -> np.ndarray:

@@ -129,8 +129,9 @@ def add_transfer(sub) -> None:
     _add_decomposition_options(p, default_k=5)
     p.add_argument("--component", type=numbers.components, default="auto", metavar="N[,N...]|auto",
                    help="style component(s), numbered from 1 (default auto: see the style scores)")
-    p.add_argument("--align-dof", default="LeftUpLeg:Xrotation", metavar="JOINT:CHANNEL",
-                   help="degree of freedom for time warping (default LeftUpLeg:Xrotation)")
+    p.add_argument("--align-dof", default="left_thigh", metavar="left_thigh|right_thigh|JOINT:CHANNEL",
+                   help="signal for time warping: the thigh's angle in the body's sagittal plane (default "
+                        "left_thigh, the same on every rig) or one BVH channel, e.g. LeftUpLeg:Xrotation")
     p.add_argument("--timing", choices=["base", "style"], default="base")
     p.add_argument("--range", type=numbers.frame_range, default=None, metavar="START:END",
                    help="frames (of the motion whose timing is kept) the transfer holds in")

@@ -1,8 +1,13 @@
 """Time alignment of two motions by dynamic time warping on one degree of freedom (6.8).
 
-The signal is one BVH channel (``JOINT:CHANNEL``, default the left hip's
-flexion ``LeftUpLeg:Xrotation``), z-normalised, matched under a
-Sakoe-Chiba band by dtaidistance's C implementation.
+The signal is, by default, a derived one: ``left_thigh``, the angle of the
+left thigh (hip to knee, found by role) in the body's sagittal plane, so
+that it means the same on every rig (a raw channel such as
+``LeftUpLeg:Xrotation`` is flexion on CMU rigs and something else on rigs
+whose rest bones lie along X). ``JOINT:CHANNEL`` still picks one BVH channel;
+JOINT may also be a role (``left_hip:Xrotation``). The signal is
+z-normalised and matched under a Sakoe-Chiba band by dtaidistance's C
+implementation.
 """
 
 from __future__ import annotations
@@ -14,19 +19,49 @@ from rtedit.motion.channels import channel_values
 from rtedit.motion.dtw import warping_path
 from rtedit.motion.motion import Motion
 
-DEFAULT_DOF = "LeftUpLeg:Xrotation"
+DERIVED_DOFS = ("left_thigh", "right_thigh")
+DEFAULT_DOF = "left_thigh"
+
+
+def thigh_angle(motion: Motion, side: str = "left") -> np.ndarray:
+    """The thigh's angle in the body's sagittal plane, degrees, shape (n_frames,).
+
+    0 when the thigh hangs straight down, positive when the knee is in front
+    of the hip (forward is the facing from the hips, frame by frame).
+    """
+    from rtedit.motion.facing import headings_from_positions
+    from rtedit.motion.kinematics import positions
+    from rtedit.motion.roles import roles_of
+    p = positions(motion)
+    hip, knee = roles_of(motion.skeleton, p[0]).require(f"{side}_hip", f"{side}_knee",
+                                                        purpose="for the time-warp signal")
+    h = headings_from_positions(motion.skeleton, p)
+    forward = np.stack([np.sin(h), np.zeros_like(h), np.cos(h)], axis=-1)
+    d = p[:, knee] - p[:, hip]
+    return np.degrees(np.unwrap(np.arctan2(np.sum(d * forward, -1), -d[:, 1])))
 
 
 def dof_signal(motion: Motion, dof: str) -> np.ndarray:
-    """One channel of a motion over time (degrees for rotations, continuous).
+    """One degree of freedom of a motion over time (degrees for rotations, continuous).
 
     Parameters
     ----------
     dof : str
-        ``JOINT:CHANNEL``, e.g. ``LeftUpLeg:Xrotation`` or ``Hips:Yposition``.
+        ``left_thigh`` / ``right_thigh`` (:func:`thigh_angle`), or
+        ``JOINT:CHANNEL``, e.g. ``LeftUpLeg:Xrotation``, ``Hips:Yposition``
+        or, by role, ``left_hip:Xrotation``.
     """
+    if dof in DERIVED_DOFS:
+        return thigh_angle(motion, dof.split("_")[0])
     joint, _, channel = dof.partition(":")
     sk = motion.skeleton
+    if not channel:
+        raise MotionError(f"time-warp signal {dof!r}: give {' or '.join(DERIVED_DOFS)} or JOINT:CHANNEL")
+    if joint not in sk.names:
+        from rtedit.motion.roles import ALL_ROLES, roles_of
+        if joint in ALL_ROLES:
+            j = roles_of(sk).require(joint, purpose=f"for the time-warp signal {dof!r}")[0]
+            joint = sk.names[j]
     j = sk.index(joint)
     if channel not in sk.channels[j]:
         raise MotionError(f"joint {joint!r} has no channel {channel!r} (it has {', '.join(sk.channels[j]) or 'none'})")
@@ -35,9 +70,9 @@ def dof_signal(motion: Motion, dof: str) -> np.ndarray:
 
 
 def dof_choices(motion: Motion) -> list[str]:
-    """Every ``JOINT:CHANNEL`` a motion has, for a picker."""
+    """The derived signals, then every ``JOINT:CHANNEL`` a motion has, for a picker."""
     sk = motion.skeleton
-    return [f"{sk.names[j]}:{c}" for j in range(sk.n_joints) for c in sk.channels[j]]
+    return list(DERIVED_DOFS) + [f"{sk.names[j]}:{c}" for j in range(sk.n_joints) for c in sk.channels[j]]
 
 
 def _znorm(x: np.ndarray) -> np.ndarray:

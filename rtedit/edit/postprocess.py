@@ -20,6 +20,7 @@ from rtedit.motion.filtering import lowpass
 from rtedit.motion.kinematics import bone_lengths, positions, restore_bone_lengths
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion.points_inverse import rotations_from_positions
+from rtedit.motion.roles import roles_of
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,8 @@ def pin_feet(skeleton, points: np.ndarray, contacts: dict[str, np.ndarray], fps:
     out = points.copy()
     ramp = max(1, int(round(blend_s * fps)))
     for side in SIDES:
-        hip, knee, ankle = (skeleton.index(f"{side}{p}") for p in ("UpLeg", "Leg", "Foot"))
+        hip, knee, ankle = roles_of(skeleton, points[0]).require(
+            *(f"{side.lower()}_{p}" for p in ("hip", "knee", "ankle")), purpose="to pin the feet (--foot-ik)")
         c = contacts[side]
         if not c.any():
             continue

@@ -5,10 +5,17 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.motion.kinematics import height
+from rtedit.motion.roles import roles_of
 from rtedit.motion.skeleton import Skeleton
 
-SIDES = ("Left", "Right")
+SIDES = ("Left", "Right")  # the keys of a contacts dict; roles are left_* / right_*
 ASSUMED_BODY_HEIGHT_M = 1.7  # to state slide in cm for files whose unit is unknown
+
+
+def _ankle(skeleton: Skeleton, side: str, global_positions: np.ndarray, purpose: str) -> int:
+    p = np.asarray(global_positions)
+    return roles_of(skeleton, p[0] if p.ndim == 3 and len(p) else None).require(
+        f"{side.lower()}_ankle", purpose=purpose)[0]
 
 
 def foot_contacts(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
@@ -26,7 +33,7 @@ def foot_contacts(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
     h = height(skeleton)
     out = {}
     for side in SIDES:
-        a = skeleton.index(f"{side}Foot")
+        a = _ankle(skeleton, side, global_positions, "to find foot contacts")
         p = global_positions[:, a]
         v = np.zeros(p.shape[0])
         if p.shape[0] > 1:
@@ -38,7 +45,8 @@ def foot_contacts(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
 
 def leg_length(skeleton: Skeleton) -> float:
     """Thigh plus shank length of the left leg."""
-    return float(sum(np.linalg.norm(skeleton.offsets[skeleton.index(f"Left{p}")]) for p in ("Leg", "Foot")))
+    knee, ankle = roles_of(skeleton).require("left_knee", "left_ankle", purpose="to measure leg length")
+    return float(np.linalg.norm(skeleton.offsets[knee]) + np.linalg.norm(skeleton.offsets[ankle]))
 
 
 def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
@@ -53,7 +61,7 @@ def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
     """
     travel, time = 0.0, 0.0
     for side in SIDES:
-        a = skeleton.index(f"{side}Foot")
+        a = _ankle(skeleton, side, global_positions, "to measure foot slide")
         c = contacts[side]
         both = c[1:] & c[:-1]
         step = np.linalg.norm(np.diff(global_positions[:, a][:, [0, 2]], axis=0), axis=-1)

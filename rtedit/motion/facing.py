@@ -10,30 +10,30 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.errors import MotionError
 from rtedit.motion import quaternion as quat
 from rtedit.motion.kinematics import positions
 from rtedit.motion.motion import Motion
+from rtedit.motion.roles import roles_of
 from rtedit.motion.skeleton import Skeleton
 
 UP = np.array([0.0, 1.0, 0.0])
-LEFT_HIP_NAMES = ("LeftUpLeg", "LeftHip", "LeftThigh", "LHip", "L_Hip", "lThigh")
-RIGHT_HIP_NAMES = ("RightUpLeg", "RightHip", "RightThigh", "RHip", "R_Hip", "rThigh")
 
 
-def hip_joints(skeleton: Skeleton) -> tuple[int, int]:
-    """Indices of the left and right hip joints, found by common names."""
-    left = skeleton.find(*LEFT_HIP_NAMES)
-    right = skeleton.find(*RIGHT_HIP_NAMES)
-    if left is None or right is None:
-        raise MotionError("cannot find the hip joints to measure facing "
-                          f"(looked for {LEFT_HIP_NAMES[0]!r} and {RIGHT_HIP_NAMES[0]!r})")
+def hip_joints(skeleton: Skeleton, pose: np.ndarray | None = None) -> tuple[int, int]:
+    """Indices of the left and right hip joints (roles ``left_hip`` / ``right_hip``).
+
+    Raises
+    ------
+    RoleError
+        Naming the missing role and suggesting ``--joint-map``.
+    """
+    left, right = roles_of(skeleton, pose).require("left_hip", "right_hip", purpose="to measure facing")
     return left, right
 
 
 def headings_from_positions(skeleton: Skeleton, global_positions: np.ndarray) -> np.ndarray:
     """Heading in radians of every frame, unwrapped over time, shape (n_frames,)."""
-    left, right = hip_joints(skeleton)
+    left, right = hip_joints(skeleton, global_positions[0] if len(global_positions) else None)
     across = global_positions[:, left] - global_positions[:, right]
     forward = np.cross(across, UP)
     return np.unwrap(np.arctan2(forward[:, 0], forward[:, 2]))

@@ -10,6 +10,7 @@ import numpy as np
 
 from rtedit.motion import quaternion as quat
 from rtedit.motion.motion import Motion
+from rtedit.motion.roles import roles_of
 from rtedit.motion.skeleton import Skeleton
 
 
@@ -91,22 +92,38 @@ def height(skeleton: Skeleton) -> float:
     """Body height: the vertical extent of the rest pose with its legs straightened.
 
     Measured as the sum of bone lengths from the lowest foot joint up to the
-    root plus from the root to the highest head joint, which does not depend
-    on how the rest pose spreads the legs.
+    pelvis plus from the pelvis to the highest head joint, which does not
+    depend on how the rest pose spreads (or lays out) the legs. The foot and
+    head are the ends of the roles' ankle and head chains; without those
+    roles, the lowest and highest rest joints.
     """
     lengths = np.linalg.norm(skeleton.offsets, axis=-1)
     rest = rest_positions(skeleton)
+    roles = roles_of(skeleton)
+    stop = roles.get("pelvis") or 0
 
     def chain_length(j: int) -> float:
         total = 0.0
-        while j > 0:
+        while j > 0 and j != stop:
             total += lengths[j]
             j = skeleton.parents[j]
         return total
 
-    lowest = int(np.argmin(rest[:, 1]))
-    highest = int(np.argmax(rest[:, 1]))
-    h = chain_length(lowest) + chain_length(highest)
+    foot = [roles.get(f"{s}_ankle") for s in ("left", "right")]
+    head = roles.get("head")
+    if None not in foot and head is not None:
+        upright = rest[head, 1] > rest[stop, 1] > max(rest[j, 1] for j in foot)
+
+        def end(j: int, sign: float) -> int:
+            """The lowest (highest) rest joint of a subtree when the rest pose stands, else its longest chain."""
+            below = [j] + skeleton.descendants(j)
+            if upright:
+                return below[int(np.argmax([sign * rest[k, 1] for k in below]))]
+            return max(below, key=chain_length)
+
+        h = max(chain_length(end(j, -1.0)) for j in foot) + chain_length(end(head, 1.0))
+    else:
+        h = chain_length(int(np.argmin(rest[:, 1]))) + chain_length(int(np.argmax(rest[:, 1])))
     return float(h if h > 0 else np.ptp(rest, axis=0).max())
 
 
@@ -120,19 +137,19 @@ def joint_angle(global_positions: np.ndarray, a: int, b: int, c: int) -> np.ndar
 
 
 def trunk_lean(skeleton: Skeleton, global_positions: np.ndarray, up: int = 1) -> np.ndarray:
-    """Angle in degrees of the Hips->Head line from vertical, shape (n_frames,)."""
+    """Angle in degrees of the pelvis->head line from vertical, shape (n_frames,)."""
     p = np.asarray(global_positions)
-    hips = 0
-    head = skeleton.find("Head", "head")
+    hips, head = roles_of(skeleton, p[0]).require("pelvis", "head", purpose="to measure trunk lean")
     v = p[:, head] - p[:, hips]
-    return np.degrees(np.arccos(np.clip(v[:, up] / np.linalg.norm(v, axis=-1), -1, 1)))
+    return np.degrees(np.arccos(np.clip(v[:, up] / np.maximum(np.linalg.norm(v, axis=-1), 1e-12), -1, 1)))
 
 
 def knee_flexion(skeleton: Skeleton, global_positions: np.ndarray) -> np.ndarray:
-    """Mean of both knees' flexion (180 minus the UpLeg-Leg-Foot angle), degrees, (n_frames,)."""
+    """Mean of both knees' flexion (180 minus the hip-knee-ankle angle), degrees, (n_frames,)."""
+    roles = roles_of(skeleton, np.asarray(global_positions)[0])
     out = []
-    for side in ("Left", "Right"):
-        a, b, c = (skeleton.index(side + part) for part in ("UpLeg", "Leg", "Foot"))
+    for side in ("left", "right"):
+        a, b, c = roles.require(*(f"{side}_{p}" for p in ("hip", "knee", "ankle")), purpose="to measure knee flexion")
         out.append(180.0 - joint_angle(global_positions, a, b, c))
     return np.mean(out, axis=0)
 
