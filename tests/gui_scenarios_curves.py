@@ -84,6 +84,7 @@ def scenario_edited(ctx, app, out):
     """Mute component 1 and offset component 2: the edited curves change, the unedited stay."""
     s = app.session
     settle(ctx, app)
+    app.ui.selected = None  # every curve at full strength
     show(ctx, "Curves")
     ctx.yield_(3)
     area = plot_area(app)
@@ -107,13 +108,14 @@ def scenario_edited(ctx, app, out):
     u_edited = s.edited(replace(s.state, weights=(), offsets=())).sources  # the records only
     w, o = np.array(s.state.weights), np.array(s.state.offsets)
     lines = {(c, kind): drawn(app, c, kind) for c in range(u.shape[1]) for kind in ("edited", "original")}
-    out["drawn"] = all(line is not None for line in lines.values())
+    out["drawn"] = all(lines[c, "edited"] is not None for c in range(u.shape[1]))
     if out["drawn"]:
+        out["unedited_drawn_for"] = [c for c in range(u.shape[1]) if lines[c, "original"] is not None]
         out["points"] = [len(lines[c, "edited"]["xs"]) for c in range(u.shape[1])]
         out["edited_error"] = max(float(np.abs(lines[c, "edited"]["ys"] - (w[c] * u_edited[:, c] + o[c])).max())
                                   for c in range(u.shape[1]))
         out["original_error"] = max(float(np.abs(lines[c, "original"]["ys"] - u[:, c]).max())
-                                    for c in range(u.shape[1]))
+                                    for c in out["unedited_drawn_for"])
         out["muted_max"] = float(np.abs(lines[0, "edited"]["ys"]).max())
         diff = lines[1, "edited"]["ys"] - lines[1, "original"]["ys"]
         out["offset_diff"] = [float(diff.min()), float(diff.max())]
@@ -157,7 +159,6 @@ def scenario_select(ctx, app, out):
         return int((np.abs(img[y0:y1, x0:x1].astype(float) - colour).max(axis=-1) < 24).sum())
 
     out["selected_colour_pixels"] = [count(before), count(after)]
-    out["others_unselected"] = [drawn(app, c, "original")["colour"][3] for c in range(5)]
 
 
 def scenario_scrub(ctx, app, out):
@@ -212,15 +213,35 @@ def scenario_decimate(ctx, app, out):
         c = app.probe["curves"]
         v0, v1 = c["view"]
         lo, hi = int(max(np.floor(v0), 0)), int(min(np.ceil(v1) + 1, u.shape[0]))
-        line = drawn(app, 0, "original")
-        views.append({"view": [v0, v1], "columns": c["columns"], "points": len(line["xs"]), "visible": hi - lo,
-                      "max_error": float(abs(line["ys"].max() - u[lo:hi, 0].max())),
-                      "min_error": float(abs(line["ys"].min() - u[lo:hi, 0].min())),
-                      "inside": bool(line["xs"].min() >= lo and line["xs"].max() < hi),
-                      "exact": bool(len(line["xs"]) == hi - lo and np.array_equal(line["ys"], u[lo:hi, 0]))})
+        line = drawn(app, 0, "edited")  # no edits: the curve is u
+        v = {"view": [v0, v1], "columns": c["columns"], "visible": hi - lo, "mode": line["mode"]}
+        if line["mode"] == "image":  # each pixel column's extent, painted
+            painted = np.isfinite(line["lo"])
+            v.update(painted=int(painted.sum()),
+                     max_error=float(abs(line["hi"][painted].max() - u[lo:hi, 0].max())),
+                     min_error=float(abs(line["lo"][painted].min() - u[lo:hi, 0].min())))
+        else:
+            v.update(points=len(line["xs"]), inside=bool(line["xs"].min() >= lo and line["xs"].max() < hi),
+                     max_error=float(abs(line["ys"].max() - u[lo:hi, 0].max())),
+                     min_error=float(abs(line["ys"].min() - u[lo:hi, 0].min())),
+                     exact=bool(len(line["xs"]) == hi - lo and np.array_equal(line["ys"], u[lo:hi, 0])))
+        views.append(v)
 
     record()
+    # The painted image on the screen: the selected curve (painted last) in its colour, texel for pixel.
+    c = app.probe["curves"]
+    image, (px, py) = c["painted"], c["plot_pos"]
+    top = next(line for line in c["lines"] if line["component"] in c["selected"] and line["kind"] == "edited")
+    colour = np.array(top["colour"][:3]) * 255
+    rgba = np.round(np.array(top["colour"]) * 255).astype(np.uint32)
+    mine = image == (rgba[0] | rgba[1] << 8 | rgba[2] << 16 | rgba[3] << 24)
+    screen = screenshot(ctx, app)[int(py):int(py) + image.shape[0], int(px):int(px) + image.shape[1]]
+    close = np.abs(screen.astype(float) - colour).max(axis=-1) < 12
+    out["selected_texels"] = int(mine.sum())
+    out["texels_on_screen"] = float(close[mine].mean()) if mine.any() else 0.0
+    out["selected_columns"] = float(mine.any(axis=0).mean())
     ctx.mouse_move_to_pos((x0 + 0.3 * (x1 - x0), y0 + 0.5 * (y1 - y0)))
+    ctx.yield_(2)
     for _ in range(3):
         ctx.mouse_wheel_y(1)
         ctx.yield_(2)

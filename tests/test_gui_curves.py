@@ -17,6 +17,7 @@ def test_curves_show_the_edited_curve_beside_the_unedited_one(display, workdir, 
     assert r["weights"][0] == 0.0 and r["offsets"][1] == 1.0
     assert r["muted_changed_share"] > 0.002, "muting component 1 left the plot as it was"
     assert r["drawn"]
+    assert r["unedited_drawn_for"] == [0, 1]  # beside the edited curves; the others are their own unedited curve
     assert r["points"] == [r["n_frames"]] * 5  # a short clip is drawn exactly
     assert r["edited_error"] < 1e-12 and r["original_error"] < 1e-12  # c = w u' + o beside u
     assert r["muted_max"] == 0.0
@@ -52,15 +53,19 @@ def test_curves_of_a_long_clip_are_decimated_per_pixel_column(display, workdir, 
     views = r["views"]
     assert views is not None, "the Curves panel leaves no record of what it drew"
     first = views[0]
-    assert first["visible"] > 2 * first["columns"] and first["points"] <= 2 * first["columns"]
-    assert first["columns"] > 500
+    assert first["visible"] > 2 * first["columns"] > 1000 and first["mode"] == "image"
+    assert first["painted"] == first["columns"]  # every pixel column's extent, min to max
+    assert r["selected_columns"] > 0.95 and r["selected_texels"] > 1000
+    assert r["texels_on_screen"] > 0.95  # the image lands texel for pixel on the plot
     for v in views:
-        assert v["points"] <= max(2 * v["columns"], v["visible"]) and v["inside"]
         assert v["max_error"] == 0.0 and v["min_error"] == 0.0  # the extremes are drawn
+        if v["mode"] == "lines":
+            assert v["points"] <= max(2 * v["columns"], v["visible"]) and v["inside"]
     spans = [v["view"][1] - v["view"][0] for v in views]
     assert spans[1] < 0.8 * spans[0]  # the wheel zoomed in: recomputed for the new range
     assert views[2]["view"][0] > views[1]["view"][0] and spans[2] == pytest.approx(spans[1], rel=1e-6)  # panned
-    assert views[-1]["visible"] < views[-1]["columns"] and views[-1]["exact"]  # up close, every sample
+    last = views[-1]
+    assert last["visible"] < last["columns"] and last["mode"] == "lines" and last["exact"]  # up close, every sample
 
 
 def test_the_timeline_zooms_and_pans_on_a_long_clip(display, workdir, tmp_path):

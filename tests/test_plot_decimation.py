@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtedit.app.plot_decimation import minmax_columns, visible_samples
+from rtedit.app.plot_decimation import (
+    column_extents,
+    minmax_columns,
+    paint_spans,
+    visible_samples,
+)
 
 
 def reference(y, x0, x1, columns):
@@ -89,3 +94,55 @@ def test_a_flat_curve_and_degenerate_ranges():
     assert list(xs) == [5.0]
     xs, _ = minmax_columns(np.zeros(10_000), 20_000.0, 30_000.0, 100)  # beyond the data: nothing
     assert len(xs) == 0
+
+
+def polyline_extent(y, a, b):
+    """Brute force: the smallest and largest value of the line through every sample over x in [a, b]."""
+    t = np.linspace(a, b, 2000)
+    at = np.arange(len(y))
+    inside = at[(at >= a) & (at <= b)]
+    values = np.concatenate([np.interp(t, at, y), y[inside]])
+    return values.min(), values.max()
+
+
+@pytest.mark.parametrize("x0,x1", [(0.0, 19_999.0), (3_000.3, 9_000.8)])
+def test_column_extents_hold_the_line_in_each_column(x0, x1):
+    rng = np.random.default_rng(5)
+    n, columns = 20_000, 400
+    y = np.cumsum(rng.normal(size=n))
+    lo, hi = column_extents(y, x0, x1, columns)
+    assert lo.shape == hi.shape == (columns,) and np.all(lo <= hi)
+    width = (x1 - x0) / columns
+    for c in range(columns):
+        a, b = x0 + c * width, x0 + (c + 1) * width
+        true_lo, true_hi = polyline_extent(y, max(a, 0.0), b)
+        assert lo[c] <= true_lo + 1e-9 and hi[c] >= true_hi - 1e-9  # the line's pixels are all covered
+        # and little more: the line from the sample before the column to the one after it
+        wide_lo, wide_hi = polyline_extent(y, max(np.floor(a) - 1, 0.0), min(np.ceil(b) + 1, n - 1.0))
+        assert lo[c] >= wide_lo - 1e-9 and hi[c] <= wide_hi + 1e-9
+    assert lo.min() == y[int(np.floor(x0)):int(np.ceil(x1)) + 1].min()
+
+
+def test_column_extents_of_a_matrix_and_past_the_ends():
+    rng = np.random.default_rng(6)
+    y = np.cumsum(rng.normal(size=10_000))
+    u = np.stack([y, -2 * y + 1], axis=1)
+    lo, hi = column_extents(u, -100.0, 9_999.0, 300)
+    assert lo.shape == (300, 2) and np.isinf(lo[0]).all() and np.isinf(hi[0]).all()  # before the first sample
+    ok = np.isfinite(lo[:, 0])
+    assert ok.sum() > 290
+    assert np.allclose(np.sort(np.stack([-2 * lo[ok, 0] + 1, -2 * hi[ok, 0] + 1]), axis=0),
+                       np.stack([lo[ok, 1], hi[ok, 1]]))
+    lo1, hi1 = column_extents(y, -100.0, 9_999.0, 300)
+    assert np.array_equal(lo1, lo[:, 0]) and np.array_equal(hi1, hi[:, 0])
+    assert [a.shape for a in column_extents(np.zeros(0), 0.0, 1.0, 10)] == [(10,), (10,)]
+
+
+def test_paint_spans_sets_the_rows_of_each_column():
+    image = np.zeros((10, 4), np.uint32)
+    paint_spans(image, np.array([0.0, 2.4, 5.0, np.inf]), np.array([10.0, 2.6, 4.0, -np.inf]), 7)
+    assert image[:, 0].tolist() == [7] * 10
+    assert np.flatnonzero(image[:, 1]).tolist() == [2]  # a thin span still paints the row whose centre it holds
+    assert not image[:, 2].any() and not image[:, 3].any()  # inverted and empty spans paint nothing
+    paint_spans(image, np.zeros(4), np.full(4, 1.0), 9)
+    assert image[0].tolist() == [9, 9, 9, 9] and image[1, 0] == 7

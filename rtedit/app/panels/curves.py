@@ -3,9 +3,16 @@
 Over the joined timeline, with the clips as bands (Fig. 3), the edit range
 and the playhead. The selected component is drawn thicker and brighter and
 the others dimmed. A click or left drag moves the playhead (in the base
-clip); the wheel zooms, a right drag pans, *fit* shows everything. Lines
-are decimated for display (:mod:`rtedit.app.plot_decimation`): at most two
-points a pixel column of the visible range, exact when they are few.
+clip); the wheel zooms, a right drag pans, *fit* shows everything.
+
+Curves are decimated for display (:mod:`rtedit.app.plot_decimation`). While
+the visible range holds at most two samples a pixel column they are drawn
+exactly, as ImPlot lines. With more, each pixel column's extent (min to max)
+is painted into an image, one span a column, shown with ``plot_image``: a
+62,000-frame clip would otherwise be thousands of tall thin segments a
+frame, which a software rasteriser draws at a few frames a second. The
+image is painted again only when the view, the size, the edits or the
+selection change, not while the playhead moves.
 """
 
 from __future__ import annotations
@@ -14,7 +21,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rtedit.app.plot_decimation import minmax_columns
+from rtedit.app.plot_decimation import (
+    column_extents,
+    minmax_columns,
+    paint_spans,
+    visible_samples,
+)
 from rtedit.app.session import Session
 from rtedit.app.ui_state import UiState
 from rtedit.errors import RteditError
@@ -37,11 +49,23 @@ class CurvesCache:
         weights and offsets).
     groups : list of list of int
         Model components of each shown component (grid cell).
+    recorded : list of bool
+        Per model component: do the records change it (``u' != u``)?
     computed : int
         How often ``sources`` were computed (tests check it does not happen every frame).
     lines_key : tuple
-        The visible range and pixel width ``xs, ys`` were decimated for.
+        The visible range and pixel width the lines or extents were made for.
+    image : bool
+        Painted extents (many samples a column) rather than lines.
     xs, ys : ndarray of shape (m, 2 k)
+        The lines: :func:`minmax_columns` of ``sources``.
+    lo, hi : ndarray of shape (columns, 2 k)
+        The extents: :func:`column_extents` of ``sources``.
+    paint_key : tuple
+        What ``texture`` was painted for.
+    painted : ndarray of shape (rows, columns), uint32
+        Its texels (RGBA bytes), rows from the top.
+    texture : moderngl.Texture or None
     fit : bool
         Show the whole timeline on the next frame.
     """
@@ -49,10 +73,17 @@ class CurvesCache:
     key: tuple = ()
     sources: np.ndarray | None = None
     groups: list | None = None
+    recorded: list | None = None
     computed: int = 0
     lines_key: tuple = ()
+    image: bool = False
     xs: np.ndarray | None = None
     ys: np.ndarray | None = None
+    lo: np.ndarray | None = None
+    hi: np.ndarray | None = None
+    paint_key: tuple = ()
+    painted: np.ndarray | None = None
+    texture: object = None
     fit: bool = False
 
 
@@ -74,6 +105,7 @@ def edited_sources(session: Session, cache: CurvesCache) -> CurvesCache:
     except RteditError:  # a record that no longer applies: shown unedited (the Errors panel has the reason)
         u_edited, groups = u, [[i] for i in range(u.shape[1])]
     cache.key, cache.groups, cache.computed = key, groups, cache.computed + 1
+    cache.recorded = [not np.array_equal(u[:, i], u_edited[:, i]) for i in range(u.shape[1])]
     cache.sources = np.ascontiguousarray(np.concatenate([u, u_edited], axis=1), dtype=np.float64)
     cache.lines_key = ()
     return cache
@@ -104,14 +136,19 @@ def draw(session: Session, ui: UiState) -> None:
         cache.fit = False
         _shade_clips(implot, fd, ui)
         limits = implot.get_plot_limits()
-        columns = max(int(implot.get_plot_size().x), 1)
+        size = implot.get_plot_size()
+        columns = max(int(size.x), 1)
         view = (limits.x.min, limits.x.max)
         lines_key = (cache.key, view, columns)
         if cache.lines_key != lines_key:
-            cache.xs, cache.ys = minmax_columns(cache.sources, *view, columns)
+            a, b = visible_samples(n, *view)
+            cache.image = b - a > 2 * columns and ui.views is not None
+            if cache.image:
+                cache.lo, cache.hi = column_extents(cache.sources, *view, columns)
+            else:
+                cache.xs, cache.ys = minmax_columns(cache.sources, *view, columns)
             cache.lines_key = lines_key
-        selected = _selected(cache, ui)
-        _plot_lines(implot, s, cache, selected, ui, view, columns)
+        _plot_curves(implot, s, cache, _selected(cache, ui), ui, limits, (columns, max(int(size.y), 1)))
         base = fd.frame_ranges[0]
         playhead = base[0] + ui.playback.time * fd.fps
         implot.plot_inf_lines("playhead", np.array([playhead]),
@@ -142,7 +179,7 @@ def draw(session: Session, ui: UiState) -> None:
         ui.range = None
     imgui.same_line()
     imgui.text_disabled(("" if ui.range is None else f"{ui.range[0]}:{ui.range[1]}   ") +
-                        "faint: unedited u_i, solid: edited w u_i' + o   click or drag: playhead   "
+                        "solid: edited w u_i' + o, faint: unedited u_i   click or drag: playhead   "
                         "wheel: zoom   right drag: pan")
 
 
@@ -152,37 +189,109 @@ def _selected(cache: CurvesCache, ui: UiState) -> list[int]:
     return groups[ui.selected] if ui.selected is not None and 0 <= ui.selected < len(groups) else []
 
 
-def _plot_lines(implot, session: Session, cache: CurvesCache, selected: list[int], ui: UiState, view, columns) -> None:
-    """Per component its unedited curve (faint) and its edited one, the selected ones highlighted."""
-    from imgui_bundle import imgui
+def _styles(session: Session, cache: CurvesCache, selected: list[int]):
+    """What to draw, in order: (component, kind, source column, w, o, colour RGBA, weight).
+
+    Per component its edited curve and, when edits change it, the unedited
+    one beside it, faint, under it; the selected components last, thicker
+    and brighter, the others dimmed.
+    """
+    from imgui_bundle import implot
     k = cache.sources.shape[1] // 2
     st = session.state
     w = np.asarray(st.weights, dtype=np.float64) if len(st.weights) == k else np.ones(k)
     o = np.asarray(st.offsets, dtype=np.float64) if len(st.offsets) == k else np.zeros(k)
+    out = []
+    for i in sorted(range(k), key=lambda i: i in selected):
+        c = implot.get_colormap_color(i)
+        on = bool(selected) and i in selected
+        strong = not selected or on
+        bright = 0.35 if on else 0.0  # towards white
+        rgb = tuple(v + (1.0 - v) * bright for v in (c.x, c.y, c.z))
+        if cache.recorded[i] or w[i] != 1.0 or o[i] != 0.0:
+            out.append((i, "original", i, 1.0, 0.0, (*rgb, UNEDITED if strong else DIM * UNEDITED), 1.0))
+        out.append((i, "edited", k + i, w[i], o[i], (*rgb, 1.0 if strong else DIM), 3.0 if on else 1.5))
+    return out
+
+
+def _plot_curves(implot, session: Session, cache: CurvesCache, selected: list[int], ui: UiState, limits,
+                 size) -> None:
+    """The curves as lines or as a painted image, with one legend entry a component."""
+    from imgui_bundle import imgui
+    styles = _styles(session, cache, selected)
     probe = ui.probe.get("enabled")
     lines = []
-    for i in range(k):
-        c = implot.get_colormap_color(i)
-        strong = not selected or i in selected
-        bright = 0.35 if selected and i in selected else 0.0  # towards white
-        rgb = [v + (1.0 - v) * bright for v in (c.x, c.y, c.z)]
-        thick = 3.0 if selected and i in selected else 1.5
-        for kind, column, alpha, weight in (
-                ("original", i, UNEDITED if strong else DIM * UNEDITED, 1.0),
-                ("edited", k + i, 1.0 if strong else DIM, thick)):
-            xs = np.ascontiguousarray(cache.xs[:, column])
-            ys = cache.ys[:, column]
-            if kind == "edited":
-                ys = w[i] * ys + o[i]
-            ys = np.ascontiguousarray(ys)
-            colour = imgui.ImVec4(*rgb, alpha)
-            implot.plot_line(f"u{i + 1}", xs, ys, implot.Spec(line_color=colour, line_weight=weight))
+    if cache.image:
+        for i in sorted({st[0] for st in styles}):  # legend entries (toggling one hides its curves)
+            c = next(st[5] for st in styles if st[0] == i and st[1] == "edited")
+            implot.plot_dummy(f"u{i + 1}", implot.Spec(line_color=imgui.ImVec4(*c[:3], 1.0)))
+        shown = [st for st in styles if _shown(implot, st[0])]
+        extents = []
+        for i, kind, column, w, o, colour, weight in shown:
+            empty = ~np.isfinite(cache.lo[:, column])  # columns without samples stay empty, whatever w is
+            a, b = w * cache.lo[:, column] + o, w * cache.hi[:, column] + o
+            lo, hi = np.where(empty, np.inf, np.minimum(a, b)), np.where(empty, -np.inf, np.maximum(a, b))
+            extents.append((lo, hi))
             if probe:
-                lines.append({"component": i, "kind": kind, "colour": (*rgb, alpha), "weight": weight,
+                lines.append({"component": i, "kind": kind, "colour": colour, "weight": weight, "mode": "image",
+                              "lo": lo, "hi": hi})
+        _fit_to(implot, imgui, limits, extents)
+        _plot_image(implot, imgui, cache, ui, shown, extents, limits, size)
+    else:
+        for i, kind, column, w, o, colour, weight in styles:
+            xs = np.ascontiguousarray(cache.xs[:, column])
+            ys = np.ascontiguousarray(w * cache.ys[:, column] + o)
+            implot.plot_line(f"u{i + 1}", xs, ys, implot.Spec(line_color=imgui.ImVec4(*colour), line_weight=weight))
+            if probe:
+                lines.append({"component": i, "kind": kind, "colour": colour, "weight": weight, "mode": "lines",
                               "xs": xs, "ys": ys})
     if probe:
-        ui.probe["curves"] = {"lines": lines, "view": view, "columns": columns, "selected": list(selected),
-                              "edited_computed": cache.computed}
+        pos = implot.get_plot_pos()
+        ui.probe["curves"] = {"lines": lines, "view": (limits.x.min, limits.x.max), "columns": size[0],
+                              "rows": size[1], "plot_pos": (pos.x, pos.y), "selected": list(selected),
+                              "edited_computed": cache.computed, "painted": cache.painted if cache.image else None}
+
+
+def _shown(implot, component: int) -> bool:
+    """Is the component's legend entry on (a click on it hides the curves)?"""
+    from imgui_bundle.implot import internal
+    item = internal.get_item(f"u{component + 1}")
+    return item is None or item.show
+
+
+def _fit_to(implot, imgui, limits, extents) -> None:
+    """Two invisible points at the painted curves' lowest and highest values, for the y axis to fit."""
+    finite = [e[np.isfinite(e)] for pair in extents for e in pair]
+    values = np.concatenate(finite) if finite else np.zeros(0)
+    if values.size:
+        xs = np.array([limits.x.min, limits.x.max])
+        implot.plot_line("##fit", xs, np.array([values.min(), values.max()]),
+                         implot.Spec(line_color=imgui.ImVec4(0, 0, 0, 0), flags=implot.ItemFlags_.no_legend.value))
+
+
+def _plot_image(implot, imgui, cache: CurvesCache, ui: UiState, shown, extents, limits, size) -> None:
+    """Paint the extents into the plot-sized image (again only when something in it changed) and show it."""
+    columns, rows = size
+    y0, y1 = limits.y.min, limits.y.max
+    key = (cache.lines_key, y0, y1, rows, tuple((st[1:3], st[3], st[4], st[5], st[6]) for st in shown))
+    if cache.texture is None or cache.texture.size != (columns, rows):
+        if cache.texture is not None:
+            cache.texture.release()
+        cache.texture = ui.views.ctx.texture((columns, rows), 4)
+        cache.texture.filter = (ui.views.ctx.NEAREST, ui.views.ctx.NEAREST)
+        cache.paint_key = ()
+    if cache.paint_key != key:
+        image = np.zeros((rows, columns), np.uint32)
+        per_row = rows / max(y1 - y0, 1e-12)
+        for (lo, hi), st in zip(extents, shown):
+            r, g, b, a = (round(255 * min(max(v, 0.0), 1.0)) for v in st[5])
+            half = st[6] / 2
+            paint_spans(image, (y1 - hi) * per_row - half, (y1 - lo) * per_row + half,
+                        np.uint32(r | g << 8 | b << 16 | a << 24))
+        cache.texture.write(image.tobytes())
+        cache.paint_key, cache.painted = key, image
+    implot.plot_image("##curves", imgui.ImTextureRef(cache.texture.glo), implot.Point(limits.x.min, y0),
+                      implot.Point(limits.x.max, y1))
 
 
 def _scrub(implot, imgui, ui: UiState, base, fps: float, on_line: bool) -> None:
