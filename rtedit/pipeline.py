@@ -31,6 +31,7 @@ from rtedit.edit.stack import EditResult, EditStack
 from rtedit.edit.transfer import TransferResult, stylise
 from rtedit.errors import RteditError
 from rtedit.io import load
+from rtedit.motion import roles
 from rtedit.motion.motion import Motion
 
 
@@ -77,9 +78,24 @@ class Outcome:
         return {} if self.transfer is None else self.transfer.summary()
 
 
-def load_inputs(paths) -> list:
-    """Every input through the one loader, :func:`rtedit.io.load`."""
-    return [load(p) for p in paths]
+def load_inputs(paths, joint_map: dict | None = None) -> list:
+    """Every input through the one loader, :func:`rtedit.io.load`.
+
+    Each skeleton is tied to its file name (for messages about joint roles)
+    and to ``joint_map`` when given (:func:`rtedit.motion.roles.bind`).
+    """
+    out = [load(p) for p in paths]
+    for p, d in zip(paths, out):
+        if isinstance(d, Motion):
+            roles.bind(d.skeleton, joint_map, source=str(p))
+    return out
+
+
+def bind_joint_map(data: list, settings: Settings) -> None:
+    """Tie the settings' joint map to the skeleton of every skeletal input."""
+    for d in data or ():
+        if isinstance(d, Motion):
+            roles.bind(d.skeleton, dict(settings.joint_map))
 
 
 def features_of(data: list, settings: Settings, names: tuple | None = None) -> FeatureData:
@@ -92,6 +108,7 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
         not correspond.
     """
     dec, prep = settings.decomposition, settings.prepare
+    bind_joint_map(data, settings)
     if data and all(isinstance(d, Motion) for d in data):
         return join(data, representation=dec.representation, names=names, ranges=prep.frames_for(len(data)),
                     drop_rest_pose=prep.drop_rest_pose, resample=prep.resample, retarget_to_base=prep.retarget,
@@ -140,6 +157,7 @@ def produce(model: MotionICA, records, settings: Settings, data: list | None = N
         Reads another model file (for copy-and-add records).
     """
     records = list(records)
+    bind_joint_map(data, settings)
     edited = EditStack(records).replay(model, pure=settings.pure, load_model=load_model)
     if settings.transfer is not None:
         tr = stylise(model, settings.transfer, edited, post=settings.post, pure=settings.pure)
@@ -164,7 +182,7 @@ def run(inputs, settings: Settings, records=(), *, names: tuple | None = None) -
     """
     inputs = list(inputs)
     paths = [i for i in inputs if isinstance(i, (str, os.PathLike))]
-    data = load_inputs(inputs) if len(paths) == len(inputs) else inputs
+    data = load_inputs(inputs, dict(settings.joint_map)) if len(paths) == len(inputs) else inputs
     if names is None and paths:
         names = tuple(Path(p).name for p in paths)
     fitted = decompose(data, settings, names)

@@ -72,6 +72,10 @@ CHANGES = {
     "post.bone_lengths": replace(BASE, post=PostOptions(bone_lengths=False)),
     "post.foot_ik": replace(BASE, post=PostOptions(foot_ik=True)),
     "pure": replace(BASE, pure=True),
+    # Left and right legs swapped: the time warp follows the other thigh.
+    "joint_map": replace(BASE, joint_map=tuple(sorted(
+        (f"{a}_{p}", f"{b}{n}") for a, b in (("left", "Right"), ("right", "Left"))
+        for p, n in (("hip", "UpLeg"), ("knee", "Leg"), ("ankle", "Foot"), ("toe", "ToeBase"))))),
 }
 # Settings that decide how a result plays or is labelled, not its frames.
 NOT_IN_THE_ARRAY = {"playback.speed", "playback.loop", "component_names"}
@@ -128,14 +132,17 @@ def test_settings_round_trip_and_refuse_bad_values():
                  decomposition=Decomposition(None, 0.9, "quaternions", 3),
                  transfer=TransferSpec(components=(1, 2), timing="style", frames=(5, 60), amount=-0.25, band=4),
                  post=PostOptions(False, 3.5, False, True), pure=True, output_clip=1,
-                 playback=Playback(0.5, (10, 50)), component_names=((1, "posture"),))
+                 playback=Playback(0.5, (10, 50)), component_names=((1, "posture"),),
+                 joint_map=(("head", "Head"), ("left_hip", "LeftUpLeg")))
     import json
     assert Settings.from_dict(json.loads(json.dumps(s.to_dict()))) == s
     for bad, message in (({"post": {"cutoff": 0}}, "post.cutoff must be a positive"),
                          ({"decomposition": {"n_components": 0}}, "n_components must be a whole number"),
                          ({"playback": {"loop": [5, 2]}}, r"playback.loop must have 0 <= start < stop"),
                          ({"prepare": {"facing": "up"}}, "prepare.facing must be one of"),
-                         ({"colour": 1}, "unknown setting 'colour'")):
+                         ({"colour": 1}, "unknown setting 'colour'"),
+                         ({"joint_map": {"left_thumb": "LThumb"}}, "unknown role 'left_thumb'"),
+                         ({"joint_map": {"head": 3}}, "role 'head' must name a joint")):
         with pytest.raises(SettingsError, match=message):
             Settings.from_dict(bad)
 

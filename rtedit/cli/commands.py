@@ -10,13 +10,18 @@ def add_info(sub) -> None:
     p = sub.add_parser("info", help="print what a motion file holds and flag problems")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object per file (a list)")
+    p.add_argument("--joint-map", metavar="MAP.json", default=None,
+                   help="JSON object from joint role to joint name, overriding the roles found by name and shape "
+                        "(the \"roles\" of --json are such a map)")
     p.set_defaults(run=run_info)
 
 
 def run_info(args) -> int:
-    from rtedit.io import load
+    from rtedit.cli.method_commands import joint_map_from_args
     from rtedit.io.describe import describe, format_description
-    infos = [describe(path, load(path)) for path in args.files]
+    from rtedit.pipeline import load_inputs
+    joint_map = joint_map_from_args(args)
+    infos = [describe(path, load_inputs([path], joint_map)[0]) for path in args.files]
     if args.json:
         print_json(infos if len(infos) > 1 else infos[0])
     else:

@@ -26,6 +26,22 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
                    help="turn clips to a common facing: per clip, per frame, auto (per frame for turning clips)")
     p.add_argument("--keep-rest-pose", action="store_true", help="do not leave out a leading reference pose")
     p.add_argument("--no-retarget", action="store_true", help="do not put other clips on the base skeleton")
+    add_joint_map_option(p)
+
+
+def add_joint_map_option(p) -> None:
+    p.add_argument("--joint-map", metavar="MAP.json", default=None,
+                   help="JSON object from joint role to joint name (left_hip, left_knee, left_ankle, pelvis, "
+                        "head, ...), overriding the roles found by name and shape; see rtedit info --json")
+
+
+def joint_map_from_args(args) -> dict:
+    """The ``--joint-map`` file's contents, or an empty map."""
+    path = getattr(args, "joint_map", None)
+    if not path:
+        return {}
+    from rtedit.motion.roles import read_joint_map
+    return read_joint_map(path)
 
 
 def _post_options(p) -> None:
@@ -47,7 +63,8 @@ def settings_from_args(args, *, ranges=(), transfer=None):
                             retarget=not args.no_retarget, frames=tuple(ranges)),
         decomposition=Decomposition(args.k if args.variance is None else None, args.variance or 0.95,
                                     args.representation, args.seed),
-        transfer=transfer, post=post, pure=getattr(args, "pure", False))
+        transfer=transfer, post=post, pure=getattr(args, "pure", False),
+        joint_map=tuple(sorted(joint_map_from_args(args).items())))
     settings.check()
     return settings
 

@@ -58,11 +58,13 @@ def add_render(sub) -> None:
                    help="draw the frame number and time in the bottom-left corner")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
+    p.add_argument("--joint-map", metavar="MAP.json", default=None,
+                   help="JSON object from joint role to joint name, overriding the roles found by name and shape")
     p.add_argument("--force", action="store_true")
     p.set_defaults(run=run_render)
 
 
-def _load(paths, k: int, seed: int, want_model: bool):
+def _load(paths, k: int, seed: int, want_model: bool, joint_map: dict | None = None):
     """(items to draw, labels, model or None) for the inputs."""
     from rtedit import pipeline
     from rtedit.decompose.model_file import MODEL_FORMAT, load_model
@@ -77,11 +79,12 @@ def _load(paths, k: int, seed: int, want_model: bool):
             is_model = "format" in z.files and str(z["format"]) == MODEL_FORMAT
         if is_model:
             return [], [], load_model(paths[0])
-    items = pipeline.load_inputs(paths)
+    items = pipeline.load_inputs(paths, joint_map)
     labels = [Path(p).stem for p in paths] if len(paths) > 1 else [""]
     model = None
     if want_model:
-        fitted = numbers.fit(items, Settings(decomposition=Decomposition(k, seed=seed)), tuple(labels))
+        fitted = numbers.fit(items, Settings(decomposition=Decomposition(k, seed=seed),
+                                             joint_map=tuple(sorted((joint_map or {}).items()))), tuple(labels))
         print_warnings(fitted.warnings)
         model = fitted.model
     return items, labels, model
@@ -95,7 +98,8 @@ def run_render(args) -> int:
     if kind == "mp4" and (size[0] % 2 or size[1] % 2):
         raise RteditError(f"--size {size[0]}x{size[1]}: MP4 (H.264, yuv420p) needs even width and height")
     check_output(args.output, force=args.force, inputs=tuple(args.inputs))
-    items, labels, model = _load(args.inputs, args.k, args.seed, args.components)
+    from rtedit.cli.method_commands import joint_map_from_args
+    items, labels, model = _load(args.inputs, args.k, args.seed, args.components, joint_map_from_args(args))
     from rtedit.render.compose import FrameRenderer
     from rtedit.render.context import headless_context
     from rtedit.render.views import component_grid, motions_view

@@ -16,6 +16,7 @@ from rtedit.edit.postprocess import PostOptions
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
 from rtedit.motion.representations import REPRESENTATIONS
+from rtedit.motion.roles import RoleError, check_joint_map
 
 FACINGS = ("auto", "clip", "frame", "none")
 
@@ -125,6 +126,10 @@ class Settings:
     playback : Playback
     component_names : tuple of (int, str)
         Names given by the user, by 0-based component.
+    joint_map : tuple of (str, str)
+        The user's joint map, (role, joint name) pairs sorted by role
+        (``--joint-map``): overrides the joint roles found by name and
+        topology (:mod:`rtedit.motion.roles`). JSON: an object.
     """
 
     prepare: Preparation = field(default_factory=Preparation)
@@ -135,6 +140,7 @@ class Settings:
     output_clip: int = 0
     playback: Playback = field(default_factory=Playback)
     component_names: tuple = ()
+    joint_map: tuple = ()
 
     def to_dict(self) -> dict:
         """JSON-ready (ranges as lists, component names keyed by 0-based number)."""
@@ -143,6 +149,7 @@ class Settings:
         d["transfer"] = None if self.transfer is None else self.transfer.to_dict()
         d["playback"]["loop"] = None if self.playback.loop is None else list(self.playback.loop)
         d["component_names"] = {str(i): name for i, name in self.component_names}
+        d["joint_map"] = dict(self.joint_map)
         return d
 
     @classmethod
@@ -177,9 +184,14 @@ class Settings:
             if not isinstance(n, str):
                 raise SettingsError(f"component_names.{i} must be str, not {n!r}", ("component_names", i))
         names = tuple(sorted((int(i), n) for i, n in names.items()))
+        joint_map = _mapping(d.pop("joint_map", {}), ("joint_map",))
+        try:
+            joint_map = tuple(sorted(check_joint_map(joint_map, "joint_map").items()))
+        except RoleError as e:
+            raise SettingsError(str(e), ("joint_map",)) from None
         scalars = _dataclass_from(cls, d, (), allowed={"pure", "output_clip"})
         out = cls(transfer=transfer, component_names=names, pure=scalars.pure, output_clip=scalars.output_clip,
-                  **parts)
+                  joint_map=joint_map, **parts)
         out.check()
         return out
 
@@ -209,6 +221,11 @@ class Settings:
             _check_transfer(self.transfer)
         if not isinstance(self.output_clip, int) or self.output_clip < 0:
             raise SettingsError(f"output_clip must be a whole number >= 0, not {self.output_clip!r}", ("output_clip",))
+
+
+def with_joint_map(settings: Settings, joint_map: dict | None) -> Settings:
+    """``settings`` carrying a joint map (``{role: joint name}``, checked)."""
+    return replace(settings, joint_map=tuple(sorted(check_joint_map(dict(joint_map or {})).items())))
 
 
 def named(settings: Settings, component: int, name: str) -> Settings:

@@ -24,6 +24,18 @@ def describe(path: str, data) -> dict:
             "rotation_orders": sorted({sk.rotation_order(j) for j in sk.body_joints if sk.rotation_order(j)}),
             "position_joints": [sk.names[j] for j in range(sk.n_joints) if sk.position_axes(j)],
         }
+        from rtedit.motion.kinematics import positions
+        from rtedit.motion.roles import roles_of
+        first = positions(data.frames(0, min(data.n_frames, 2)))[-1] if data.n_frames else None
+        roles = roles_of(sk, first)
+        info["roles"] = roles.by_name()
+        info["roles_guessed"] = sorted(roles.guessed, key=list(roles.joints).index)
+        info["roles_mapped"] = sorted(roles.mapped, key=list(roles.joints).index)
+        missing = [r for r in ("pelvis", "head", "left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
+                               "right_ankle") if r not in roles.joints]
+        if missing:
+            problems.append(f"no joint found for role(s) {', '.join(missing)}: facing, posture figures and "
+                            f"transfer need them; give them with --joint-map MAP.json")
         if leading_rest_pose(data):
             problems.append("frame 0 is a reference pose far from the captured frames "
                             "(as CMU clips have); decompose and transfer leave it out")
@@ -42,6 +54,28 @@ def describe(path: str, data) -> dict:
     return info
 
 
+def _role_lines(info: dict) -> list[str]:
+    """The roles, one body part a line; ``?`` marks a role guessed from the skeleton's shape."""
+    roles, guessed, mapped = info["roles"], set(info["roles_guessed"]), set(info["roles_mapped"])
+
+    def shown(role: str) -> str:
+        mark = "?" if role in guessed else ("*" if role in mapped else "")
+        return f"{role.split('_', 1)[-1] if role.startswith(('left_', 'right_')) else role}={roles[role]}{mark}"
+
+    groups = [("centre", [r for r in roles if not r.startswith(("left_", "right_"))]),
+              ("left", [r for r in roles if r.startswith("left_")]),
+              ("right", [r for r in roles if r.startswith("right_")])]
+    lines = [f"  roles     {name:6} " + (", ".join(shown(r) for r in rs) or "none found") for name, rs in groups]
+    notes = []
+    if guessed:
+        notes.append(f"? guessed from the skeleton's shape ({len(guessed)}): {', '.join(info['roles_guessed'])}")
+    if mapped:
+        notes.append("* from the joint map")
+    if notes:
+        lines.append("            " + "; ".join(notes))
+    return lines
+
+
 def format_description(info: dict) -> str:
     """Human-readable lines for :func:`describe`'s dictionary."""
     lines = [f"{info['path']}: {info['kind']}"]
@@ -51,6 +85,7 @@ def format_description(info: dict) -> str:
         lines.append(f"  rotation  {', '.join(info['rotation_orders']) or 'none'}; "
                      f"position channels on {', '.join(info['position_joints']) or 'no joint'}")
         lines.append(f"  height    {info['height']:.3f} {info['units']}")
+        lines.extend(_role_lines(info))
     else:
         lines.append(f"  points    {info['points']}")
         lines.append(f"  units     {info['units']}")
