@@ -8,16 +8,31 @@ ImGui Test Engine) to changed pixels in the main view. Antialiasing: none
 (the default on a software rasteriser). Starts its own Xvfb when there is
 no display.
 
-Run: python benchmarks/bench_editor.py
+The long clip: the built-in walk of LONG_CYCLES cycles (62,010 frames at
+120 fps), decomposed, with the Curves panel in front, playing;
+frames per second with every view drawn and with the 3-D views off (the
+interface alone). Each measurement runs in its own process with a fresh
+layout; with ``--baseline DIR`` (a checkout of an earlier commit, e.g.
+``git worktree add /tmp/base <commit>``) the same measurement runs on that
+code too (PYTHONPATH=DIR), in the same run.
+
+Run: python benchmarks/bench_editor.py [--baseline DIR] [--long-clip-only]
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+LONG_CYCLES = 477  # the built-in walk: 130 frames a cycle at 120 fps, 62,010 frames
 
 
 def with_display() -> None:
@@ -34,8 +49,87 @@ def with_display() -> None:
     atexit.register(proc.terminate)
 
 
+def long_clip_session():
+    """The built-in walk of ``LONG_CYCLES`` cycles, decomposed (one clip, no transfer)."""
+    from rtedit.app.session import Session
+    from rtedit.synth import generate
+    session = Session(autosave=False)
+    session.open_motions([generate("walk", cycles=LONG_CYCLES)], ["walk"])
+    session.wait(600)
+    return session
+
+
+def measure_long_clip() -> dict:
+    """In this process (on whichever rtedit is imported): fps with the Curves panel on the long clip."""
+    from imgui_bundle import hello_imgui
+
+    import rtedit
+    from rtedit.app.runner import run
+    results = {"rtedit": str(Path(rtedit.__file__).resolve().parent.parent)}
+
+    def measure(ctx, app, frames=120):
+        t0, f0 = time.perf_counter(), app.frames
+        ctx.yield_(frames)
+        return (app.frames - f0) / (time.perf_counter() - t0)
+
+    def bench(ctx, app):
+        for name in ("Curves", "Components", "Main view", "Weights"):
+            hello_imgui.get_runner_params().docking_params.dockable_window_of_name(name).focus_window_at_next_frame = True
+        app.probe["enabled"] = False
+        app.ui.playback.playing = True
+        ctx.yield_(30)
+        app.ui.draw_views = False
+        results["interface"] = measure(ctx, app)
+        app.ui.draw_views = True
+        ctx.yield_(10)
+        results["playing"] = measure(ctx, app)
+        hello_imgui.get_runner_params().app_shall_exit = True
+
+    session = long_clip_session()
+    results["frames"] = int(session.results.model.sources_.shape[0])
+    run(session, test=bench, size=(1280, 720))
+    return results
+
+
+def long_clip_in(checkout: Path) -> dict:
+    """:func:`measure_long_clip` in its own process on the code of ``checkout``, with a fresh layout."""
+    with tempfile.TemporaryDirectory() as state:
+        env = dict(os.environ, PYTHONPATH=str(checkout), XDG_STATE_HOME=state)
+        r = subprocess.run([sys.executable, __file__, "--long-clip-json"], env=env, capture_output=True, text=True,
+                           check=False, timeout=900)
+    if r.returncode != 0:
+        sys.exit(f"long-clip benchmark on {checkout} failed:\n{r.stderr[-3000:]}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def report_long_clip(baseline: Path | None) -> None:
+    runs = [("this checkout", REPO)] + ([(f"baseline {baseline}", baseline)] if baseline else [])
+    figures = [(label, long_clip_in(path)) for label, path in runs]
+    frames = figures[0][1]["frames"]
+    print(f"long clip: the built-in walk, {LONG_CYCLES} cycles = {frames} frames; Curves in front, playing")
+    for (label, path), (_, r) in zip(runs, figures):
+        if Path(r["rtedit"]) != path.resolve():
+            sys.exit(f"{label}: imported rtedit from {r['rtedit']}, not {path}")
+        print(f"  {label:34} interface alone (3-D views off) {r['interface']:6.1f} fps   "
+              f"all views drawn {r['playing']:6.1f} fps")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--baseline", type=Path, help="a checkout of an earlier commit, measured on the long clip too")
+    parser.add_argument("--long-clip-only", action="store_true", help="only the long-clip figures")
+    parser.add_argument("--long-clip-json", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
     with_display()
+    if args.long_clip_json:
+        print(json.dumps(measure_long_clip()))
+        return
+    if not args.long_clip_only:
+        demo_figures()
+    report_long_clip(args.baseline)
+
+
+def demo_figures() -> None:
     import numpy as np
     from imgui_bundle import hello_imgui
 
