@@ -267,6 +267,30 @@ POINT_FAULTS = {
 }
 
 
+def test_npz_entry_whose_comment_swallows_the_next_is_named(tmp_path):
+    """A central directory entry whose comment length covers the next entry exactly: zipfile reads one
+    entry fewer and the file looks like it lacks a key. Before (this reader's first rewrite, found by the
+    stress run): ``byte 792779: the central directory holds 38 entries up to this one ...``, the last
+    entry instead of the one at fault."""
+    import struct
+    import zipfile
+    from rtedit.io import load
+    path = _points_npz(tmp_path)
+    data = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as z:
+        start, names = z.start_dir, [i.filename for i in z.infolist()]
+    entries, p = [], start
+    for name in names:
+        n, m, k = struct.unpack("<HHH", data[p + 28:p + 34])
+        entries.append((p, 46 + n + m + k))
+        p += 46 + n + m + k
+    (fps_at, _), (_, next_size) = entries[names.index("fps.npy")], entries[names.index("fps.npy") + 1]
+    data[fps_at + 32:fps_at + 34] = struct.pack("<H", next_size)
+    path.write_bytes(bytes(data))
+    e = _error(load, path)
+    assert f"byte {fps_at}:" in str(e) and "comment" in str(e), str(e)
+
+
 @pytest.mark.parametrize("fault", POINT_FAULTS)
 def test_npz_points_faults_name_their_key_or_byte(tmp_path, fault):
     from rtedit.io import load
@@ -373,6 +397,13 @@ MODEL_FAULTS = {
     # before (found by the fuzz in this reader's first rewrite): TypeError: unhashable type: 'list'
     "representation a list": (dict(meta=lambda a: np.array(str(a).replace('"representation": "points"',
                                                                            '"representation": [1, 2]', 1))), "meta"),
+    # before (found by the stress run): OverflowError: int too large to convert to float
+    "variance of 400 digits": (dict(meta=lambda a: np.array(str(a).replace('"variance": 0.95',
+                                                                            '"variance": 1' + "0" * 400, 1))), "meta"),
+    # before (found by the stress run): ``key 'reference_rotations' gives 90 points columns but key 'x' has 93``
+    # for a fault in the skeleton (an End Site flag flipped)
+    "skeleton that decodes to other columns": (dict(reference_skeleton=lambda a: np.array(
+        str(a).replace("false", "true", 1))), "reference_skeleton"),
     # before: tokenize.TokenError: ('EOF in multi-line statement', (2, 0)) from numpy's .npy header parser
     "unclosed shape": (dict(explained_variance=_npy_with_shape_text(b"'shape': (4,(")), "explained_variance"),
 }

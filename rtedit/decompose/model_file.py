@@ -157,11 +157,11 @@ def _meta(z) -> dict:
 
 
 def _int(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
+    return isinstance(v, int) and not isinstance(v, bool) and -2 ** 63 <= v < 2 ** 63
 
 
 def _num(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    return _int(v) or (isinstance(v, float) and math.isfinite(v))
 
 
 def _check_reference(z, reference, representation: str, n: int, dims: int) -> None:
@@ -181,7 +181,9 @@ def _check_reference(z, reference, representation: str, n: int, dims: int) -> No
     else:
         want = representations.get(representation).encode(reference.frames(0, 1)).shape[1]
     if want != dims:
-        z.fail(key, f"gives {want} {representation} columns but key 'x' has {dims}")
+        z.fail(key, f"gives {want} {representation} columns but key 'x' has {dims}"
+                    + (" (the skeleton of key 'reference_skeleton' decides how many)" if isinstance(reference, Motion)
+                       else ""))
 
 
 def _clip(z, i: int, c: dict, frame_range: tuple) -> PreparedClip:

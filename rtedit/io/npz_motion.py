@@ -436,8 +436,11 @@ def _end_record(f, size: int):
     return size - tail + i, count, cd_size, cd_offset
 
 
-def _central_walk(f, cd_offset: int, cd_size: int):
-    """Offsets of the central directory's entries and its first problem as ``(byte, text)``, or None."""
+def _central_walk(f, cd_offset: int, cd_size: int, comments: list | None = None):
+    """Offsets of the central directory's entries and its first problem as ``(byte, text)``, or None.
+
+    ``comments`` collects ``(offset, length)`` of entries with a comment (numpy writes none).
+    """
     f.seek(cd_offset)
     cd = f.read(cd_size)
     entries, p = [], 0
@@ -456,6 +459,8 @@ def _central_walk(f, cd_offset: int, cd_size: int):
             q += 4 + struct.unpack("<H", extra[q + 2:q + 4])[0]
         if q != len(extra):
             return entries, (at, "central directory entry with a damaged extra field")
+        if k and comments is not None:
+            comments.append((at, k))
         entries.append(at)
         p += 46 + n + m + k
     return entries, None
@@ -491,9 +496,14 @@ def _structure_problem(f, size: int, n_entries: int) -> str | None:
                 f"but the directory ends where the end record starts (byte {at})")
     if count == n_entries:
         return None
-    entries, problem = _central_walk(f, end[3], end[2])
+    comments = []
+    entries, problem = _central_walk(f, end[3], end[2], comments)
     if problem is not None:
         return f"byte {problem[0]}: {problem[1]}"
+    if comments:
+        at, k = comments[0]
+        return (f"byte {at}: this central directory entry has a comment of {k} bytes that swallows "
+                f"{count - len(entries)} of the {count} entries the end record at byte {end[0]} counts")
     last = entries[-1] if entries else end[3]
     return (f"byte {last}: the central directory holds {len(entries)} entries up to this one but the end record "
             f"at byte {end[0]} counts {end[1]} (this entry's lengths swallow the rest)")
