@@ -14,10 +14,11 @@ asks :func:`roles_of` for a role instead of a joint name. Roles are found
    (``thigh_l``, ``calf_l``, ``ball_l``), Rokoko (``LeftThigh``,
    ``LeftShin``), compared case-insensitively with separators, namespaces and
    rig prefixes ignored;
-3. by topology where names say nothing: the legs are the two chains below
-   one joint that end lowest; hip, knee and ankle are the ends of their two
+3. by topology where names say nothing: the legs are the lowest leaf's chain
+   and its mirror chain (same joints and length below their fork); hip, knee and ankle are the ends of their two
    longest bones; left and right come from the side of the body relative to
-   its facing (the toes point forward; +Z when there are no toes).
+   its facing (where the toes point and the knees bend; +Z when neither
+   shows it). The head is the highest leaf without a mirror leaf.
 
 Role names: ``pelvis``, ``spine_1`` ... ``spine_n`` (bottom up), ``neck``,
 ``head`` and, for each side, ``left_hip`` (the upper leg), ``left_knee``,
@@ -47,16 +48,17 @@ UP = np.array([0.0, 1.0, 0.0])
 # Name keys (tokens joined, lower case, side and rig prefix removed) of each
 # part, best first. "shoulder" is the clavicle in CMU / Mixamo / Rokoko and
 # the upper arm in SMPL and CMU's 3ds Max names: it goes to the upper arm
-# only when the side has no better upper-arm name.
+# only when the side has no better upper-arm name. SMPL's "L_Foot" is the toe
+# (its ankle is "L_Ankle") and its "L_Hand" lies beyond "L_Wrist".
 PART_KEYS = {
     "hip": ("upleg", "upperleg", "thigh", "femur", "uleg", "legupper", "hip"),
     "knee": ("leg", "lowerleg", "calf", "knee", "shin", "shank", "lowleg", "loleg", "leglower", "tibia"),
-    "ankle": ("foot", "ankle"),
-    "toe": ("toebase", "toe", "toes", "ball", "football"),
+    "ankle": ("ankle", "foot"),
+    "toe": ("toebase", "toe", "toes", "ball", "foot"),
     "shoulder": ("upperarm", "uparm", "arm", "humerus", "armupper", "shoulder"),
     "clavicle": ("clavicle", "collar", "collarbone", "shoulder"),
     "elbow": ("forearm", "lowerarm", "elbow", "loarm", "lowarm", "armlower"),
-    "wrist": ("hand", "wrist"),
+    "wrist": ("wrist", "hand"),
 }
 CENTRE_KEYS = {"pelvis": ("pelvis", "hips", "hip"), "neck": ("neck",), "head": ("head",)}
 LEFT_TOKENS = {"l", "left", "lft"}
@@ -281,16 +283,26 @@ def _from_topology(skeleton: Skeleton, pose: np.ndarray, known: dict) -> dict:
     leaves = [j for j in _leaves(skeleton) if j > 0]
     if len(leaves) < 2:
         return found
-    size = max(float(np.ptp(pose[:, 1])), 1e-9)
-    # The legs: the two lowest leaves on different branches, each a chain of >= 3 joints below the fork.
+    rest_len = np.linalg.norm(skeleton.offsets, axis=-1)
+    size = max(float(np.ptp(pose, axis=0).max()), 1e-9)
+
+    def reach(top: int, leaf: int) -> tuple[int, float]:
+        chain = _chain(skeleton, top, leaf)
+        return len(chain), float(sum(rest_len[j] for j in chain))
+
+    # The legs: the lowest leaf and the lowest other leaf whose chain below their fork has the same
+    # joints and length (the other foot may be lifted higher than the hands hang), each >= 3 joints.
     by_height = sorted(leaves, key=lambda j: pose[j, 1])
     legs = None
-    for i, a in enumerate(by_height):
-        for b in by_height[i + 1:]:
-            if pose[b, 1] - pose[a, 1] > 0.1 * size:
-                break
+    for a in by_height[:4]:
+        for b in by_height:
+            if b == a:
+                continue
             fork = next(j for j in _ancestors(skeleton, a) if j in _ancestors(skeleton, b))
             if fork in (a, b):
+                continue
+            (na, la_len), (nb, lb_len) = reach(fork, a), reach(fork, b)
+            if na != nb or abs(la_len - lb_len) > 0.1 * max(la_len, lb_len, 1e-9):
                 continue
             la, lb = _limb(skeleton, pose, fork, a), _limb(skeleton, pose, fork, b)
             if la and lb:
@@ -303,12 +315,14 @@ def _from_topology(skeleton: Skeleton, pose: np.ndarray, known: dict) -> dict:
     pelvis, (leaf_a, limb_a), (leaf_b, limb_b) = legs
     found["pelvis"] = known.get("pelvis", pelvis)
     toes = [lm[3] for lm in (limb_a, limb_b) if lm[3] is not None]
+    # Forward: where the toes point and the knees bend (a foot kicked back points its toes backwards).
     forward = np.zeros(3)
     for lm in (limb_a, limb_b):
+        forward += pose[lm[1]] - 0.5 * (pose[lm[0]] + pose[lm[2]])
         if lm[3] is not None:
             forward += pose[lm[3]] - pose[lm[2]]
     forward[1] = 0.0
-    if np.linalg.norm(forward) < 1e-9 or len(toes) < 2:
+    if np.linalg.norm(forward) < 1e-3 * size or (len(toes) < 2 and np.linalg.norm(forward) < 0.02 * size):
         forward = np.array([0.0, 0.0, 1.0])
     forward /= np.linalg.norm(forward)
     left_dir = np.cross(UP, forward)
@@ -322,7 +336,15 @@ def _from_topology(skeleton: Skeleton, pose: np.ndarray, known: dict) -> dict:
     upper = [j for j in leaves if j not in in_legs and pelvis in _ancestors(skeleton, j)]
     if not upper:
         return found
-    top = max(upper, key=lambda j: pose[j, 1])
+
+    def paired(j: int) -> bool:
+        """A leaf with a mirror leaf (same depth below the pelvis, same chain length): a hand or finger."""
+        n, length = reach(pelvis, j)
+        return any(o != j and reach(pelvis, o)[0] == n and abs(reach(pelvis, o)[1] - length) <= 0.03 * length
+                   for o in upper)
+
+    unpaired = [j for j in upper if not paired(j)]
+    top = max(unpaired or upper, key=lambda j: pose[j, 1])
     head = top if not skeleton.end_sites[top] else int(skeleton.parents[top])
     if head != pelvis:
         found["head"] = head
