@@ -52,23 +52,11 @@ def test_fuzz_reader(fmt, tmp_path):
     assert statuses == {"accepted", "typed"}, statuses
 
 
-# Open in rtedit/io/c3d_check.py (not this reader's to fix): when a parameter record's next-record offset is
-# 0, the chain of records ends early and the check says only that a later parameter is missing, naming no
-# byte (where the chain ended) or field. Such cases are expected failures until it does; any other failure,
-# a crash or an exception fails this test.
-KNOWN_C3D = re.compile(r"the \w+ group has (?:no \w+ parameter|neither \w+ nor \w+)$")
-
-
 def test_fuzz_c3d_in_a_worker_process(tmp_path):
     results, setup, _ = fm.run_worker("c3d", SEED, 0, CASES["c3d"], tmp_path, None, timeout=50)
     failures = [r for r in results if r.failed]
     assert len(results) == CASES["c3d"]
-    known = [r for r in failures if r.status == "place" and KNOWN_C3D.search(r.message)]
-    others = [r for r in failures if r not in known]
-    assert not others, _report("c3d", others, len(results))
-    if known:
-        pytest.xfail(f"{len(known)} C3D cases meet the open c3d_check problem (no place after a record chain "
-                     f"ends early), e.g. {known[0].line()}")
+    assert not failures, _report("c3d", failures, len(results))
 
 
 def test_cases_are_the_same_bytes_in_every_run(tmp_path):
