@@ -30,7 +30,7 @@ CONTROLS = {
     "Edits": ["Undo", "Redo", "Merge ticked", "Project into model", "Copy and add", "components", "seed",
               "Re-decompose"],
     "File": ["Open files", "Browse...", "Save project", "Load project", "Export"],
-    "Timeline": ["play", "loop", "speed"],
+    "Timeline": ["###play", "loop", "speed"],
 }
 
 

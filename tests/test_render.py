@@ -265,3 +265,18 @@ def test_labels_of_characters_standing_together_do_not_overlap(gl):
     fr.release()
     (_, ay), (_, by) = label_places(apart[0], apart[0].tracks, [10.0, 10.0], 14.0)
     assert abs(ay - by) < 3.0  # side by side: both at their character's head
+
+
+def test_the_component_grid_marks_the_style_component_with_its_score():
+    from rtedit.decompose import MotionICA, join
+    from rtedit.render.views import component_titles
+    from rtedit.synth import generate
+    model = MotionICA(5, random_state=0).fit(join([generate("walk"), generate("sneak")]))
+    titles = component_titles(model, [[i] for i in range(5)])
+    marked = [t for t in titles if t.endswith(" STYLE")]
+    assert len(marked) >= 1 and all("style score" in t for t in titles)
+    best = max(range(5), key=lambda i: float(titles[i].split("style score ")[1].split(")")[0]))
+    assert titles[best].endswith(" STYLE")
+    single = component_titles(MotionICA(3, random_state=0).fit(join([generate("walk")])), [[0], [1, 2]])
+    assert single[0].startswith("component 1 (") and single[1].startswith("component 2+3 (")
+    assert not any("style" in t.lower() for t in single)

@@ -50,9 +50,26 @@ def component_grid(ctx, model, size: tuple[int, int], *, camera: dict | None = N
     tracks.append(ModelTrack(ctx, model, up=up, sources=sources, weights=weights, offsets=offsets,
                              color=PALETTE["result"]))
     cam = frame_view([tracks[-1]], cells[0][2:], **(camera or {}))
-    titles = [f"component {group_name(m)} ({100 * model.explained_variance_[m].sum():.0f} %)" for m in members]
+    titles = component_titles(model, members)
     return [View([tr], cam, cell, title=title, ground=ground)
             for tr, cell, title in zip(tracks, cells, titles + ["reconstruction"])]
+
+
+def component_titles(model, members) -> list[str]:
+    """``component 2 (31 %)``; for joined clips with the style score, the style components marked."""
+    fd = model.data_
+    scores, style = None, ()
+    if len(fd.frame_ranges) >= 2:
+        from rtedit.decompose.style_scores import auto_components, style_scores
+        scores = style_scores(model.sources_, fd.frame_ranges)
+        style = auto_components(scores)
+    titles = []
+    for m in members:
+        text = f"component {group_name(m)} ({100 * model.explained_variance_[m].sum():.0f} %"
+        if scores is not None:
+            text += f", style score {max(scores[i] for i in m):.2f}"
+        titles.append(text + ")" + (" STYLE" if any(i in style for i in m) else ""))
+    return titles
 
 
 def group_name(members) -> str:

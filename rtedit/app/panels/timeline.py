@@ -34,7 +34,7 @@ def draw(session: Session, ui: UiState) -> None:
     s, pb = session, ui.playback
     fps = actions.fps_of(s)
     n = frame_count(actions.duration(s), fps)
-    if imgui.button("pause" if pb.playing else "play"):
+    if imgui.button(("pause" if pb.playing else "play") + "###play", imgui.ImVec2(imgui.get_frame_height() * 2.4, 0)):
         pb.playing = not pb.playing
     imgui.same_line()
     if imgui.button("<"):
