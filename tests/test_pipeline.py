@@ -212,3 +212,13 @@ def test_project_of_a_transfer_keeps_its_settings(clips, tmp_path):
     settings = CHANGES["transfer.amount"]
     save_project(Project(clips, settings), tmp_path / "p.json")
     assert load_project(tmp_path / "p.json").settings == settings
+
+
+@pytest.mark.parametrize("transfer,message", [
+    ({"amount": 11.0}, "transfer.amount must be a finite number from -10 to 10"),
+    ({"fade": 4000.0}, "transfer.fade must be 0 to 3600 seconds"),
+    ({"band": 10 ** 7}, "transfer.band must be a whole number of frames from 1 to 1000000"),
+])
+def test_a_project_holds_the_transfer_to_the_command_line_bounds(transfer, message):
+    with pytest.raises(SettingsError, match=message):
+        Settings.from_dict({"transfer": transfer})

@@ -89,3 +89,12 @@ def test_output_never_overwrites_an_input(gl_ctx, walk):
     assert r.returncode == 0
     r = run(walk, "-o", walk.replace(".bvh", ".png"))
     assert r.returncode == 1 and "--force" in r.stderr
+
+
+def test_a_damaged_npz_is_one_line_not_a_traceback(tmp_path, capsys):
+    from rtedit.cli import main
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"PK\x03\x04garbage")
+    assert main(["render", str(bad), "-o", str(tmp_path / "x.png")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.npz: byte 11: not an NPZ (zip) archive" in err

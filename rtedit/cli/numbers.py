@@ -17,6 +17,8 @@ import argparse
 import math
 from dataclasses import dataclass
 
+from rtedit.edit.operations import MAX_FADE, MAX_GAIN
+from rtedit.edit.settings import AMOUNT_LIMIT, MAX_BAND
 from rtedit.errors import RteditError
 
 
@@ -82,27 +84,27 @@ RANGES: dict[str, Range] = {
     "seed": Range(int, 0, 2 ** 32 - 1, ("--seed",),
                   why="NumPy's generators take no negative seed; 32 bits are any seed's usual width and stay "
                       "exact in JSON projects"),
-    "amount": Range(float, -10, 10, ("--amount",),
+    "amount": Range(float, -AMOUNT_LIMIT, AMOUNT_LIMIT, ("--amount",),
                     why="lambda: 0 is the base, 1 the stylised motion, beyond is extrapolation; past ten times "
                         "the style difference no body takes the pose and clean-up cannot repair it"),
-    "band": Range(int, 1, 10 ** 6, ("--band",),
+    "band": Range(int, 1, MAX_BAND, ("--band",),
                   why="DTW half-width in frames (widened to |n_a - n_b| + 1 when narrower); a million frames "
                       "(2.3 h at 120 fps) is wider than any clip, and the DTW's C code takes no bigger number"),
     "cutoff": Range(float, 0, None, ("--cutoff",), low_open=True,
                     why="Hz; 0 or less is no low-pass filter (use --no-filter for that)",
                     after_loading="below the Nyquist rate, half the base clip's frame rate "
                                   "(60 Hz at 120 fps); the message names the frame rate"),
-    "fade": Range(float, 0, 3600, ("--fade",),
+    "fade": Range(float, 0, MAX_FADE, ("--fade",),
                   why="seconds; a ramp never takes more than half its range, and an hour keeps "
                       "fade x fps a countable number of frames"),
     "component": Range(int, 1, None, ("--scale I", "--zero I", "--translate I", "--replace I", "--component"),
                        why="components are numbered from 1",
                        after_loading="at most the number of components"),
-    "factor": Range(float, -1000, 1000, ("--scale I:A",),
+    "factor": Range(float, -MAX_GAIN, MAX_GAIN, ("--scale I:A",),
                     why="0 mutes, a negative factor flips; sources have unit variance, so 1000 already moves "
                         "joints by a thousand times their usual excursion, and far beyond squares overflow "
                         "(1e308) and the filter and the fit of rotations fail"),
-    "offset": Range(float, -1000, 1000, ("--translate I:C",),
+    "offset": Range(float, -MAX_GAIN, MAX_GAIN, ("--translate I:C",),
                     why="standard deviations of the component; bounded as --scale is"),
     "frame": Range(int, 0, None, ("--range", "--style-range", "--replace I:S0:S1:D0", "--frame"),
                    why="frames are numbered from 0; ranges are half-open START:END with START < END",

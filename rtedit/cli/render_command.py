@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 from rtedit.cli import numbers
 from rtedit.cli.output import print_warnings
 from rtedit.errors import RteditError
@@ -75,9 +73,8 @@ def _load(paths, k: int, seed: int, want_model: bool, joint_map: dict | None = N
         print_warnings(outcome.warnings)
         return [outcome.result], [Path(paths[0]).stem], outcome.model
     if len(paths) == 1 and paths[0].lower().endswith(".npz"):
-        with np.load(paths[0], allow_pickle=False) as z:
-            is_model = "format" in z.files and str(z["format"]) == MODEL_FORMAT
-        if is_model:
+        from rtedit.io.npz_motion import npz_format
+        if npz_format(paths[0]) == MODEL_FORMAT:
             return [], [], load_model(paths[0])
     items = pipeline.load_inputs(paths, joint_map)
     labels = [Path(p).stem for p in paths] if len(paths) > 1 else [""]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
+from rtedit.edit.operations import MAX_FADE
 from rtedit.edit.postprocess import PostOptions
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
@@ -321,17 +322,22 @@ def _transfer(value) -> TransferSpec:
     return TransferSpec.from_dict(d)
 
 
+AMOUNT_LIMIT = 10.0   # |lambda|: past ten times the style difference no body takes the pose
+MAX_BAND = 10 ** 6    # DTW half-width in frames: wider than any clip, and the DTW's C code takes no more
+
+
 def _check_transfer(t: TransferSpec) -> None:
-    if not _finite(t.amount):
-        raise SettingsError(f"transfer.amount must be a finite number, not {t.amount!r}", ("transfer", "amount"))
+    if not (_finite(t.amount) and abs(t.amount) <= AMOUNT_LIMIT):
+        raise SettingsError(f"transfer.amount must be a finite number from {-AMOUNT_LIMIT:g} to {AMOUNT_LIMIT:g}, "
+                            f"not {t.amount!r}", ("transfer", "amount"))
     if t.timing not in ("base", "style"):
         raise SettingsError(f"transfer.timing must be 'base' or 'style', not {_shown(t.timing)}",
                             ("transfer", "timing"))
-    if not (_finite(t.fade) and t.fade >= 0):
-        raise SettingsError(f"transfer.fade must be a number of seconds >= 0, not {t.fade!r}", ("transfer", "fade"))
-    if t.band is not None and not (isinstance(t.band, int) and t.band >= 1):
-        raise SettingsError(f"transfer.band must be a whole number of frames >= 1 or null, not {t.band!r}",
-                            ("transfer", "band"))
+    if not (_finite(t.fade) and 0 <= t.fade <= MAX_FADE):
+        raise SettingsError(f"transfer.fade must be 0 to {MAX_FADE:g} seconds, not {t.fade!r}", ("transfer", "fade"))
+    if t.band is not None and not (isinstance(t.band, int) and 1 <= t.band <= MAX_BAND):
+        raise SettingsError(f"transfer.band must be a whole number of frames from 1 to {MAX_BAND} or null, "
+                            f"not {t.band!r}", ("transfer", "band"))
 
 
 def _field_type(f):
