@@ -129,22 +129,23 @@ def _others(folder, name):
     return sorted(p.name for p in folder.iterdir() if p.name != name)
 
 
-def test_the_editor_export_writes_the_cli_video_and_cleans_up(gl, tmp_path):
+def test_the_editor_export_writes_the_cli_video_and_cleans_up(tmp_path):
     import os
+    import time
 
     import imageio.v3 as iio
 
     from rtedit.app.video_export import VideoExport
     from rtedit.render.encode import frame_count
-    from rtedit.render.renderer import Renderer
     walk = generate("walk", cycles=1)
     out = tmp_path / "walk.mp4"
-    renderer = Renderer(gl)
-    export = VideoExport(gl, renderer, [walk], ["walk"], str(out))
+    export = VideoExport([walk], ["walk"], str(out))
+    seen = set()
     while not export.done:
         export.step()
-    renderer.release()
-    assert export.error is None
+        seen.add(export.done_frames)
+        time.sleep(0.01)
+    assert export.error is None and export.progress == 1 and len(seen) > 2  # progress came frame by frame
     meta, frames = iio.immeta(out), iio.imread(out)
     assert meta["codec"] == "h264" and "yuv420p" in meta["pix_fmt"] and meta["fps"] == 30
     assert frames.shape == (frame_count(walk.duration, 30), 720, 1280, 3)
@@ -153,15 +154,16 @@ def test_the_editor_export_writes_the_cli_video_and_cleans_up(gl, tmp_path):
     assert os.stat(out).st_mode & 0o777 == 0o666 & ~umask and _others(tmp_path, out.name) == []
 
 
-def test_a_cancelled_export_leaves_the_old_output_and_no_temporary_file(gl, tmp_path):
+def test_a_cancelled_export_leaves_the_old_output_and_no_temporary_file(tmp_path):
+    import time
+
     from rtedit.app.video_export import VideoExport
-    from rtedit.render.renderer import Renderer
     out = tmp_path / "walk.gif"
     out.write_bytes(b"the old video")
-    renderer = Renderer(gl)
-    export = VideoExport(gl, renderer, [generate("walk", cycles=1)], ["walk"], str(out), force=True)
-    export.step()
+    export = VideoExport([generate("walk", cycles=1)], ["walk"], str(out), force=True)
+    while export.done_frames == 0:
+        export.step()
+        time.sleep(0.01)
     export.cancel()
-    renderer.release()
     assert export.done and 0 < export.progress < 1
     assert out.read_bytes() == b"the old video" and _others(tmp_path, out.name) == []

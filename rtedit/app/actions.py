@@ -167,8 +167,7 @@ def start_video(session: Session, ui: UiState) -> None:
         raise RteditError("nothing to export yet")
     items = [m for m in session.motions[:2] if hasattr(m, "skeleton")] + [session.results.processed]
     labels = [f"{'AB'[i]}: {n}" for i, n in enumerate(session.names[:len(items) - 1])] + ["result"]
-    ui.video = VideoExport(ui.views.ctx, ui.views.renderer, items, labels, ui.export_path,
-                           inputs=tuple(session.paths))
+    ui.video = VideoExport(items, labels, ui.export_path, inputs=tuple(session.paths))
 
 
 def advance_video(session: Session, ui: UiState) -> None:
@@ -184,7 +183,6 @@ def advance_video(session: Session, ui: UiState) -> None:
         ui.video = None
         return
     v.step()
-    ui.views.restore_gl()
 
 
 def request_open(session: Session, ui: UiState, paths: list[str]) -> None:

@@ -74,6 +74,8 @@ class EditorApp:
         """Before the window closes: no dialog left behind, the session closed cleanly."""
         if self.ui.dialog is not None:
             self.ui.dialog.kill()
+        if self.ui.video is not None:
+            self.ui.video.cancel()
         self.session.close()
 
     def pre_new_frame(self) -> None:

@@ -6,6 +6,7 @@ progress bar goes to stderr when it is a terminal.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -32,14 +33,23 @@ def write_png(image: np.ndarray, path, *, force: bool = False, inputs: tuple = (
 
 
 class Progress:
-    """A one-line progress bar on stderr, shown only on a terminal."""
+    """A one-line progress bar on stderr, shown only on a terminal.
+
+    With ``RTEDIT_PROGRESS=lines`` in the environment it writes ``frame DONE/TOTAL``
+    lines instead, for a program that runs rtedit and shows the progress itself
+    (the editor's video export).
+    """
 
     def __init__(self, total: int, what: str):
         self.total, self.what = total, what
-        self.on = sys.stderr.isatty()
+        self.lines = os.environ.get("RTEDIT_PROGRESS") == "lines"
+        self.on = sys.stderr.isatty() and not self.lines
 
     def step(self, done: int) -> None:
-        if self.on:
+        if self.lines:
+            sys.stderr.write(f"frame {done}/{self.total}\n")
+            sys.stderr.flush()
+        elif self.on:
             width = 30
             fill = int(width * done / max(self.total, 1))
             sys.stderr.write(f"\r{self.what} [{'#' * fill}{'.' * (width - fill)}] {done}/{self.total}")
