@@ -76,7 +76,7 @@ def _every_kind_of_layer(gl, large_cloud_model) -> list[View]:
 
 
 def _large_cloud_model():
-    return MotionICA(3).fit(explosion(SPLAT_ABOVE + 2_000, frames=12))
+    return MotionICA(3, random_state=0).fit(explosion(SPLAT_ABOVE + 2_000, frames=24))  # 12 frames: too few to converge
 
 
 def test_drawing_the_same_scene_again_makes_no_gpu_objects(gl):
