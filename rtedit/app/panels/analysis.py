@@ -8,7 +8,7 @@ subset). A bar shows each value against the largest magnitude in its column.
 from __future__ import annotations
 
 from rtedit.app.session import Session
-from rtedit.app.theme import SELECTED
+from rtedit.app.theme import SELECTED_ABGR
 from rtedit.app.ui_state import UiState
 from rtedit.render.views import group_name
 
@@ -22,7 +22,15 @@ def columns(rows: list[dict]) -> list[tuple[str, str]]:
     return keys + [(k, k[len("d_region["):-1]) for k in rows[0] if k.startswith("d_region[")]
 
 
+NAME_WIDTH = 150   # pixels of the component column
+CELL_WIDTH = 96    # pixels of each figure's column
+BAR_ABGR = 0x66D08040
+TEXT_ABGR = 0xFFE6E4E1
+
+
 def draw(session: Session, ui: UiState) -> None:
+    """A table drawn straight into the window's draw list (ImGui tables and progress bars
+    cost the editor about 3 ms a frame on a software rasteriser)."""
     from imgui_bundle import imgui
     rows = session.results.analysis
     if not rows:
@@ -31,30 +39,27 @@ def draw(session: Session, ui: UiState) -> None:
     cols = columns(rows)
     scale = {k: max(abs(r.get(k, 0.0)) for r in rows) or 1.0 for k, _ in cols}
     names = dict(session.settings.component_names)
-    flags = imgui.TableFlags_.borders_inner_v | imgui.TableFlags_.row_bg | imgui.TableFlags_.scroll_x
-    if not imgui.begin_table("analysis", len(cols) + 1, flags):
-        return
-    imgui.table_setup_column("component")
-    for _, heading in cols:
-        imgui.table_setup_column(heading)
-    imgui.table_headers_row()
     selected = set()
     if ui.views is not None and ui.views.scenes.groups and ui.selected is not None \
             and ui.selected < len(ui.views.scenes.groups.components):
         selected = set(ui.views.scenes.groups.components[ui.selected])
-    for r in rows:
+    line = imgui.get_text_line_height_with_spacing()
+    origin = imgui.get_cursor_screen_pos()
+    draw_list = imgui.get_window_draw_list()
+    draw_list.add_text(origin, TEXT_ABGR, "component")
+    for c, (_, heading) in enumerate(cols):
+        draw_list.add_text(imgui.ImVec2(origin.x + NAME_WIDTH + c * CELL_WIDTH, origin.y), TEXT_ABGR, heading)
+    for row, r in enumerate(rows):
         i = r["component"] - 1
-        imgui.table_next_row()
-        imgui.table_next_column()
+        y = origin.y + (row + 1) * line
         label = group_name([i]) + (f" {names[i]}" if i in names else "") + (" (style)" if r.get("style") else "")
-        if i in selected:
-            imgui.text_colored(imgui.ImVec4(*SELECTED), label)
-        else:
-            imgui.text(label)
-        for key, _ in cols:
-            imgui.table_next_column()
+        draw_list.add_text(imgui.ImVec2(origin.x, y), SELECTED_ABGR if i in selected else TEXT_ABGR, label)
+        for c, (key, _) in enumerate(cols):
+            x = origin.x + NAME_WIDTH + c * CELL_WIDTH
             value = r.get(key, 0.0)
+            bar = (CELL_WIDTH - 8) * min(abs(value) / scale[key], 1.0)
+            draw_list.add_rect_filled(imgui.ImVec2(x, y + 1), imgui.ImVec2(x + bar, y + line - 2), BAR_ABGR)
             text = f"{100 * value:.1f} %" if key == "explained_variance" else f"{value:+.3f}"
-            imgui.progress_bar(min(abs(value) / scale[key], 1.0), imgui.ImVec2(-1, 0), text)
-    imgui.end_table()
+            draw_list.add_text(imgui.ImVec2(x + 3, y), TEXT_ABGR, text)
+    imgui.dummy(imgui.ImVec2(NAME_WIDTH + len(cols) * CELL_WIDTH, (len(rows) + 1) * line))
     ui.probe["analysis_drawn"] = (len(rows), [heading for _, heading in cols])
