@@ -269,3 +269,16 @@ def scenario_grid_k8(ctx, app, out):
     ctx.yield_(5)
     out["k"] = s.results.model.n_components_
     out["titles"] = {int(c): list(v) for c, v in app.probe.get("grid_titles", {}).items()}
+
+
+def scenario_play_button(ctx, app, out):
+    """Play and pause keep one width, so the buttons after them stay put."""
+    settle(ctx, app)
+    show(ctx, "Timeline")
+    places = []
+    for playing in (True, False, True):
+        app.ui.playback.playing = playing
+        ctx.yield_(3)
+        info = ctx.item_info("**/<")
+        places.append(float(info.rect_full.min.x))
+    out["step_button_x"] = places

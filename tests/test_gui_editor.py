@@ -96,3 +96,8 @@ def test_a_long_title_is_shortened_with_an_ellipsis():
     from rtedit.app.panels.components import fit_title
     assert fit_title("component 3 (12 %)", 200, len) == "component 3 (12 %)"
     assert fit_title("component 3 (12 %)", 10, len) == "compone..."
+
+
+def test_the_play_button_keeps_its_width(display, workdir, tmp_path):
+    r = scenario("editor.play_button", display, workdir, tmp_path)
+    assert len(set(r["step_button_x"])) == 1, r["step_button_x"]
