@@ -17,7 +17,7 @@ import numpy as np
 from rtedit.motion import facing as facing_mod
 from rtedit.motion.contacts import SIDES, foot_contacts, foot_slide
 from rtedit.motion.filtering import lowpass
-from rtedit.motion.kinematics import bone_lengths, positions, restore_bone_lengths
+from rtedit.motion.kinematics import body_path, bone_lengths, positions, restore_bone_lengths, rigid_bones
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion.points_inverse import rotations_from_positions
 from rtedit.motion.roles import roles_of
@@ -108,7 +108,7 @@ def pin_feet(skeleton, points: np.ndarray, contacts: dict[str, np.ndarray], fps:
 def bone_length_error(skeleton, points: np.ndarray) -> float:
     """Largest relative deviation of any bone from its skeleton length."""
     rest = np.linalg.norm(skeleton.offsets, axis=-1)
-    ok = rest > 1e-9
+    ok = (rest > 1e-9) & rigid_bones(skeleton)
     got = bone_lengths(skeleton, points)
     return float(np.max(np.abs(got[:, ok] - rest[ok]) / rest[ok])) if ok.any() else 0.0
 
@@ -145,7 +145,7 @@ def finish(points: np.ndarray, reference: Motion, options: PostOptions, *,
               "foot_slide_base": foot_slide(sk, base_points, fps, contacts)}
     if options.filter:
         # Filter the pose, not the base's root path, which is put back exactly.
-        path = reference.root_positions * np.array([1.0, 0.0, 1.0])
+        path = body_path(reference) * np.array([1.0, 0.0, 1.0])
         points = lowpass(points - path[:, None], fps, options.cutoff) + path[:, None]
     if options.bone_lengths:
         points = restore_bone_lengths(sk, points)

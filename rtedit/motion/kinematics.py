@@ -75,11 +75,43 @@ def positions(motion: Motion) -> np.ndarray:
     return forward_kinematics(motion.skeleton, motion.rotations, motion.translations)[1]
 
 
+def body_path(motion: Motion) -> np.ndarray:
+    """The body's path: the pelvis's world position, whichever joint's channels carry the translation.
+
+    On CMU-style rigs the pelvis is the root and this is its translation; on
+    game rigs with a static ``joint_Root`` on the ground (or a travelling
+    ground root and a still pelvis channel) it comes from forward kinematics.
+
+    Returns
+    -------
+    ndarray of shape (n_frames, 3)
+    """
+    pelvis = roles_of(motion.skeleton).get("pelvis") or 0
+    if pelvis == 0:
+        return motion.root_positions
+    return positions(motion)[:, pelvis]
+
+
 def bone_lengths(skeleton: Skeleton, global_positions: np.ndarray) -> np.ndarray:
     """Distance of every joint to its parent, shape (..., n_joints) (0 for the root)."""
     p = np.asarray(global_positions)
     parents = np.maximum(skeleton.parents, 0)
     return np.linalg.norm(p - p[..., parents, :], axis=-1)
+
+
+def rigid_bones(skeleton: Skeleton) -> np.ndarray:
+    """Which joints hang from their parent by a bone of fixed length, shape (n_joints,) of bool.
+
+    The bones of the body: every joint below the pelvis. The link from a
+    ground root (a game rig's static ``joint_Root``) to the pelvis is the
+    body's path, not a bone, and so is the root itself.
+    """
+    pelvis = roles_of(skeleton).get("pelvis") or 0
+    below = np.zeros(skeleton.n_joints, dtype=bool)
+    for j in range(1, skeleton.n_joints):
+        par = skeleton.parents[j]
+        below[j] = par == pelvis or below[par]
+    return below
 
 
 def rest_positions(skeleton: Skeleton) -> np.ndarray:
@@ -157,7 +189,7 @@ def knee_flexion(skeleton: Skeleton, global_positions: np.ndarray) -> np.ndarray
 def restore_bone_lengths(skeleton: Skeleton, global_positions: np.ndarray) -> np.ndarray:
     """Give every bone the skeleton's length again, keeping each bone's direction.
 
-    Walks from the root: each joint is put at its parent's corrected
+    Walks from the pelvis (:func:`rigid_bones`): each joint is put at its parent's corrected
     position plus the rest length along the direction it had in
     ``global_positions`` (the paper's 6.9 post-processing for point data).
 
@@ -171,9 +203,9 @@ def restore_bone_lengths(skeleton: Skeleton, global_positions: np.ndarray) -> np
     """
     p = np.asarray(global_positions, dtype=np.float64)
     lengths = np.linalg.norm(skeleton.offsets, axis=-1)
-    out = np.empty_like(p)
-    out[..., 0, :] = p[..., 0, :]
-    for j in range(1, skeleton.n_joints):
+    rigid = rigid_bones(skeleton)
+    out = p.copy()  # the root, the pelvis and anything between them keep where they are
+    for j in np.flatnonzero(rigid):
         par = skeleton.parents[j]
         d = p[..., j, :] - p[..., par, :]
         n = np.linalg.norm(d, axis=-1, keepdims=True)

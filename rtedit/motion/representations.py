@@ -22,7 +22,7 @@ import numpy as np
 from rtedit.errors import MotionError
 from rtedit.motion import quaternion as quat
 from rtedit.motion.channels import channel_values, motion_from_channels
-from rtedit.motion.kinematics import forward_kinematics, positions
+from rtedit.motion.kinematics import body_path, forward_kinematics, positions
 from rtedit.motion.motion import Motion
 from rtedit.motion.points_inverse import rotations_from_positions
 
@@ -61,7 +61,7 @@ class Points(Representation):
 
     def encode(self, motion: Motion) -> np.ndarray:
         p = positions(motion)[:, motion.skeleton.body_joints]
-        p = p - (motion.root_positions * HORIZONTAL)[:, None]
+        p = p - (body_path(motion) * HORIZONTAL)[:, None]
         return p.reshape(motion.n_frames, -1)
 
     def decode(self, x: np.ndarray, reference: Motion) -> Motion:
@@ -74,7 +74,7 @@ class Points(Representation):
         x = self._check(x, reference, 3 * len(body)).reshape(reference.n_frames, len(body), 3)
         g_rot, g_pos = forward_kinematics(sk, reference.rotations, reference.translations)
         out = g_pos.copy()
-        out[:, body] = x + (reference.root_positions * HORIZONTAL)[:, None]
+        out[:, body] = x + (body_path(reference) * HORIZONTAL)[:, None]
         for j in range(sk.n_joints):
             if sk.end_sites[j]:
                 p = sk.parents[j]

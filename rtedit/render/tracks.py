@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.motion.kinematics import height, positions
+from rtedit.motion.kinematics import body_path, height, positions
 from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
 
 
@@ -208,7 +208,7 @@ class ModelTrack(Track):
         recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
         if fd.representation == "points":
             ref = fd.reference
-            self.root = ref.root_positions[rows] * np.array([1.0, 0.0, 1.0])
+            self.root = body_path(ref)[rows] * np.array([1.0, 0.0, 1.0])
             _, parents, sides, head = skeleton_topology(ref.skeleton)
             self.layer = SkeletonLayer(recon, parents, sides, height(ref.skeleton),
                                        PALETTE["component"] if color is None else np.asarray(color), head, label)
