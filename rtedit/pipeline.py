@@ -29,9 +29,10 @@ from rtedit.edit.result import clip_result
 from rtedit.edit.settings import Settings
 from rtedit.edit.stack import EditResult, EditStack
 from rtedit.edit.transfer import TransferResult, stylise
-from rtedit.errors import RteditError
+from rtedit.errors import MotionError, RteditError
 from rtedit.io import load
 from rtedit.motion import roles
+from rtedit.motion.loops import tile
 from rtedit.motion.motion import Motion
 
 
@@ -110,6 +111,8 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     dec, prep = settings.decomposition, settings.prepare
     bind_joint_map(data, settings)
     if data and all(isinstance(d, Motion) for d in data):
+        data = [_tiled(d, n, names[i] if names else f"input {i + 1}")
+                for i, (d, n) in enumerate(zip(data, prep.loops_for(len(data))))]
         return join(data, representation=dec.representation, names=names, ranges=prep.frames_for(len(data)),
                     drop_rest_pose=prep.drop_rest_pose, resample=prep.resample, retarget_to_base=prep.retarget,
                     facing=prep.facing)
@@ -119,6 +122,13 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
         raise RteditError("particle motions cannot be joined: particles of two simulations do not correspond "
                           "(decompose one at a time)")
     raise RteditError("only skeletal motions can be joined; decompose one marker file at a time")
+
+
+def _tiled(motion: Motion, cycles: int, name: str) -> Motion:
+    try:
+        return tile(motion, cycles)
+    except MotionError as e:
+        raise MotionError(f"{name}: {e}") from None
 
 
 def decompose(data: list, settings: Settings, names: tuple | None = None) -> Fitted:
@@ -166,7 +176,9 @@ def produce(model: MotionICA, records, settings: Settings, data: list | None = N
     if not 0 <= clip < len(model.data_.frame_ranges):
         raise EditError(f"output clip {clip + 1} does not exist (the model joins {len(model.data_.frame_ranges)})")
     if not records and data is not None and isinstance(data[clip], Motion):
-        return Outcome(model, edited, data[clip], None, fitted_warnings)
+        clips = model.data_.clips  # the input as prepared from: tiled when the settings loop it
+        original = clips[clip].original if clips and clip < len(clips) else data[clip]
+        return Outcome(model, edited, original, None, fitted_warnings)
     return Outcome(model, edited, clip_result(model, edited.x, clip, settings.post), None, fitted_warnings)
 
 

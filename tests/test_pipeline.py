@@ -95,7 +95,7 @@ def _leaves(kind, prefix=""):
 
 def test_every_setting_is_listed():
     """A new setting must be added to CHANGES (or NOT_IN_THE_ARRAY) to be tested here."""
-    listed = set(CHANGES) | NOT_IN_THE_ARRAY | {"prepare.resample", "output_clip", "transfer.band"}
+    listed = set(CHANGES) | NOT_IN_THE_ARRAY | {"prepare.resample", "prepare.loops", "output_clip", "transfer.band"}
     assert set(_leaves(Settings)) - listed == set()
 
 

@@ -26,6 +26,8 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
                    help="turn clips to a common facing: per clip, per frame, auto (per frame for turning clips)")
     p.add_argument("--keep-rest-pose", action="store_true", help="do not leave out a leading reference pose")
     p.add_argument("--no-retarget", action="store_true", help="do not put other clips on the base skeleton")
+    p.add_argument("--loop", type=numbers.number("loop"), default=1, metavar="N",
+                   help="tile the base (first) clip, a looped cycle, to N cycles (default 1: as it is)")
     add_joint_map_option(p)
 
 
@@ -60,7 +62,8 @@ def settings_from_args(args, *, ranges=(), transfer=None):
                        foot_ik=getattr(args, "foot_ik", False))
     settings = Settings(
         prepare=Preparation(facing=args.facing, drop_rest_pose=not args.keep_rest_pose,
-                            retarget=not args.no_retarget, frames=tuple(ranges)),
+                            retarget=not args.no_retarget, frames=tuple(ranges),
+                            loops=(args.loop,) if args.loop > 1 else ()),
         decomposition=Decomposition(args.k if args.variance is None else None, args.variance or 0.95,
                                     args.representation, args.seed),
         transfer=transfer, post=post, pure=getattr(args, "pure", False),

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 
 from rtedit.edit.operations import MAX_FADE, MAX_GAIN
-from rtedit.edit.settings import AMOUNT_LIMIT, MAX_BAND
+from rtedit.edit.settings import AMOUNT_LIMIT, MAX_BAND, MAX_LOOPS
 from rtedit.errors import RteditError
 
 
@@ -121,6 +121,8 @@ RANGES: dict[str, Range] = {
                       "makes the figure a dot or puts the camera inside it"),
     "cycles": Range(int, 1, 100, ("--cycles",),
                     why="gait cycles per built-in clip; 100 cycles (about two minutes) bound time and memory"),
+    "loop": Range(int, 1, MAX_LOOPS, ("--loop",),
+                  why="cycles to tile a looped base clip to (its first and last frames the same pose)"),
 }
 
 

@@ -54,6 +54,9 @@ class Preparation:
     frames : tuple of ((start, stop) or None)
         A frame range per input (half-open, the file's numbering); an
         empty tuple or ``None`` entries use whole clips.
+    loops : tuple of int
+        Cycles to tile each input to (a looped clip, :func:`rtedit.motion.loops.tile`);
+        missing entries are 1 (the clip as it is).
     """
 
     facing: str = "auto"
@@ -61,11 +64,16 @@ class Preparation:
     resample: bool = True
     retarget: bool = True
     frames: tuple = ()
+    loops: tuple = ()
 
     def frames_for(self, n_inputs: int) -> list:
         """One range or ``None`` per input."""
         got = list(self.frames) + [None] * (n_inputs - len(self.frames))
         return got[:n_inputs]
+
+    def loops_for(self, n_inputs: int) -> list:
+        """Cycles per input."""
+        return (list(self.loops) + [1] * n_inputs)[:n_inputs]
 
 
 @dataclass(frozen=True)
@@ -171,7 +179,8 @@ class Settings:
         prep = parts["prepare"]
         parts["prepare"] = replace(prep, frames=tuple(
             _range(r, ("prepare", "frames", i), optional=True)
-            for i, r in enumerate(_list(prep.frames, ("prepare", "frames")))))
+            for i, r in enumerate(_list(prep.frames, ("prepare", "frames")))),
+            loops=tuple(_list(prep.loops, ("prepare", "loops"))))
         loop = parts["playback"].loop
         parts["playback"] = replace(parts["playback"], loop=_range(loop, ("playback", "loop"), optional=True))
         transfer = d.pop("transfer", None)
@@ -199,6 +208,10 @@ class Settings:
     def check(self) -> None:
         """Raise :class:`SettingsError` for a value out of range."""
         prep, dec, post, play = self.prepare, self.decomposition, self.post, self.playback
+        for i, n in enumerate(prep.loops):
+            if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= MAX_LOOPS):
+                raise SettingsError(f"prepare.loops[{i}] must be a whole number of cycles from 1 to {MAX_LOOPS}, "
+                                    f"not {n!r}", ("prepare", "loops", i))
         if prep.facing not in FACINGS:
             raise SettingsError(f"prepare.facing must be one of {', '.join(FACINGS)}, not {prep.facing!r}",
                                 ("prepare", "facing"))
@@ -322,6 +335,7 @@ def _transfer(value) -> TransferSpec:
     return TransferSpec.from_dict(d)
 
 
+MAX_LOOPS = 1000      # cycles a looped clip is tiled to
 AMOUNT_LIMIT = 10.0   # |lambda|: past ten times the style difference no body takes the pose
 MAX_BAND = 10 ** 6    # DTW half-width in frames: wider than any clip, and the DTW's C code takes no more
 
