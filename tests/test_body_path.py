@@ -44,3 +44,13 @@ def test_transfer_on_a_game_rig_keeps_its_bones_and_feet(mocap):
     report = pipeline.run(clips, Settings(transfer=TransferSpec())).figures()
     assert report["bone_length_error_before"] < 0.5  # was 3.9: the ground root-to-pelvis link taken for a bone
     assert report["foot_slide_before"]["cm_per_s"] < 4 * report["foot_slide_base"]["cm_per_s"]  # was 100 vs 4.6
+
+
+def test_a_ground_root_is_not_drawn_as_a_bone(mocap):
+    from rtedit.render.tracks import skeleton_topology
+    sk = load(clip_path(mocap, "bandai/dataset-1_walk_normal_001.bvh")).skeleton
+    joints, parents, _, _ = skeleton_topology(sk)
+    names = [sk.names[j] for j in joints]
+    assert "joint_Root" not in names and parents[names.index("Hips")] == -1
+    cmu = load(clip_path(mocap, "cmu/35_01.bvh")).skeleton
+    assert list(skeleton_topology(cmu)[0]) == list(cmu.body_joints)

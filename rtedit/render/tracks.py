@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.motion.kinematics import body_path, height, positions
+from rtedit.motion.kinematics import body_path, height, positions, rigid_bones
+from rtedit.motion.roles import roles_of
 from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
 
 
@@ -32,7 +33,10 @@ def _lerp_rows(x: np.ndarray, t: float) -> np.ndarray:
 
 
 def skeleton_topology(skeleton):
-    """Drawn joints (End Sites left out), their parents and sides, and the head.
+    """Drawn joints (End Sites and a ground root above the pelvis left out), their parents and sides, and the head.
+
+    A game rig's static ``joint_Root`` is not part of the body: drawn, it would
+    be a bone from the origin to the hips, and it would size every capsule.
 
     Returns
     -------
@@ -44,7 +48,10 @@ def skeleton_topology(skeleton):
         +1 left, -1 right, 0 centre, from the joint names.
     head : int or None
     """
-    joints = skeleton.body_joints
+    pelvis = roles_of(skeleton).get("pelvis") or 0
+    body = rigid_bones(skeleton)
+    body[pelvis] = True
+    joints = np.array([j for j in skeleton.body_joints if body[j]])
     index = {int(j): k for k, j in enumerate(joints)}
     parents = []
     for j in joints:
