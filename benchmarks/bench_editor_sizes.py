@@ -18,12 +18,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from bench_editor import with_display  # the same Xvfb start-up
 
 REPO = Path(__file__).resolve().parent.parent
 SIZES = ((1600, 960), (1280, 720))
@@ -68,20 +68,6 @@ def test(ctx, app):
 run(demo_session(), test=test, size=(width, height))
 print("RESULT " + json.dumps(out))
 '''
-
-
-def with_display() -> None:
-    if os.environ.get("DISPLAY"):
-        return
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
-        sys.exit("needs a display or Xvfb (apt-get install xvfb)")
-    proc = subprocess.Popen([xvfb, ":78", "-screen", "0", "1920x1200x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(1.0)
-    os.environ["DISPLAY"] = ":78"
-    import atexit
-    atexit.register(proc.terminate)
 
 
 def measure(code: Path, mode: str, size: tuple[int, int], seconds: float) -> float:

@@ -326,18 +326,24 @@ def scenario_redecompose(ctx, app, out):
 WORKDIR = Path(".")
 
 
+def walk_and_sneak(workdir: Path) -> list[str]:
+    """The built-in walk and sneak as BVH files in ``workdir`` (written once), base first."""
+    paths = []
+    for style in ("walk", "sneak"):
+        p = workdir / f"{style}.bvh"
+        if not p.exists():
+            write_bvh(generate(style), p)
+        paths.append(str(p))
+    return paths
+
+
 def main() -> None:
     global WORKDIR
     name, workdir = sys.argv[1], Path(sys.argv[2])
     WORKDIR = workdir
     out: dict = {}
     if name in ("save", "reopen", "broken", "crash"):
-        paths = []
-        for style in ("walk", "sneak"):
-            p = workdir / f"{style}.bvh"
-            if not p.exists():
-                write_bvh(generate(style), p)
-            paths.append(str(p))
+        paths = walk_and_sneak(workdir)
         session = Session(autosave=name == "crash")
         if name == "reopen":
             session.load_project(str(workdir / "saved.json"))

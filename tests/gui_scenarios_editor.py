@@ -9,7 +9,7 @@ from pathlib import Path
 
 from imgui_bundle import hello_imgui, imgui
 
-from gui_scenarios import settle, show, wait_processed
+from gui_scenarios import settle, show, wait_processed, walk_and_sneak
 from rtedit.app.session import Session
 from rtedit.cli.app_commands import demo_session
 from rtedit.edit.transfer import TransferSpec
@@ -34,20 +34,10 @@ CONTROLS = {
 }
 
 
-def _files(workdir: Path) -> list[str]:
-    paths = []
-    for style in ("walk", "sneak"):
-        p = workdir / f"{style}.bvh"
-        if not p.exists():
-            save(generate(style), p)
-        paths.append(str(p))
-    return paths
-
-
 def make_session(name: str, workdir: Path) -> Session:
     if name in ("wysiwyg", "sigterm_unsaved", "sigterm_clean"):
         session = Session(autosave=name.startswith("sigterm"))
-        session.open_files(_files(workdir))
+        session.open_files(walk_and_sneak(workdir))
         session.wait()
         session.set_transfer(TransferSpec())
         session.set_baseline()
