@@ -1052,7 +1052,7 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def run_case(case: Case, folder: Path) -> Result:
+def run_case(case: Case, folder: Path, slow_seconds: float = SLOW_SECONDS) -> Result:
     """Write, read and judge one case."""
     path = str(Path(folder) / ("case" + case.suffix))
     with open(path, "wb") as f:
@@ -1081,7 +1081,7 @@ def run_case(case: Case, folder: Path) -> Result:
         if problem:
             status, message = "accept", problem
     jump = peak_rss_mb() - before
-    if seconds > SLOW_SECONDS and status in ("accepted", "typed"):
+    if seconds > slow_seconds and status in ("accepted", "typed"):
         status, message = "slow", f"{seconds:.2f} s ({status}: {message[:200]})"
     elif jump > MEMORY_JUMP_MB and status in ("accepted", "typed"):
         status, message = "memory", f"peak memory rose by {jump:.0f} MB ({status}: {message[:200]})"

@@ -26,6 +26,7 @@ from conftest import MOCAP, REPO, require
 from rtedit.errors import BVHParseError, FileFormatError, PointFileError, RteditError
 
 SEED = 10
+HANG_SECONDS = 15.0
 CASES = {"bvh": 350, "trc": 500, "c3d": 400, "npz_points": 500, "npz_motion": 400, "model": 250, "project": 800}
 
 
@@ -44,7 +45,9 @@ def test_fuzz_reader(fmt, tmp_path):
         require(not missing, f"real clips {missing} not found in {MOCAP} (set RTEDIT_SHARED_DATA)")
         mocap = MOCAP
     bases = fm.make_bases(tmp_path, (fmt,), mocap)
-    results = [fm.run_case(fm.make_case(fmt, bases, SEED, i), tmp_path) for i in range(CASES[fmt])]
+    # A hang guard, not a speed measure (the stress script counts cases over 2 s on a quiet machine).
+    results = [fm.run_case(fm.make_case(fmt, bases, SEED, i), tmp_path, slow_seconds=HANG_SECONDS)
+               for i in range(CASES[fmt])]
     failures = [r for r in results if r.failed]
     assert not failures, _report(fmt, failures, len(results))
     # the mutations reach both outcomes: some files stay valid, most are refused
