@@ -49,6 +49,19 @@ def with_display() -> None:
     atexit.register(proc.terminate)
 
 
+def measure(ctx, app, frames: int = 120) -> float:
+    """Frames per second over the next ``frames`` frames (called from the test thread)."""
+    t0, f0 = time.perf_counter(), app.frames
+    ctx.yield_(frames)
+    return (app.frames - f0) / (time.perf_counter() - t0)
+
+
+def show_measured_panels(hello_imgui) -> None:
+    """Bring the panels every measurement draws to the front."""
+    for name in ("Curves", "Components", "Main view", "Weights"):
+        hello_imgui.get_runner_params().docking_params.dockable_window_of_name(name).focus_window_at_next_frame = True
+
+
 def long_clip_session():
     """The built-in walk of ``LONG_CYCLES`` cycles, decomposed (one clip, no transfer)."""
     from rtedit.app.session import Session
@@ -67,14 +80,8 @@ def measure_long_clip() -> dict:
     from rtedit.app.runner import run
     results = {"rtedit": str(Path(rtedit.__file__).resolve().parent.parent)}
 
-    def measure(ctx, app, frames=120):
-        t0, f0 = time.perf_counter(), app.frames
-        ctx.yield_(frames)
-        return (app.frames - f0) / (time.perf_counter() - t0)
-
     def bench(ctx, app):
-        for name in ("Curves", "Components", "Main view", "Weights"):
-            hello_imgui.get_runner_params().docking_params.dockable_window_of_name(name).focus_window_at_next_frame = True
+        show_measured_panels(hello_imgui)
         app.probe["enabled"] = False
         app.ui.playback.playing = True
         ctx.yield_(30)
@@ -137,21 +144,15 @@ def demo_figures() -> None:
     from rtedit.cli.app_commands import demo_session
     results = {}
 
-    def measure(ctx, app, frames=150):
-        t0, f0 = time.perf_counter(), app.frames
-        ctx.yield_(frames)
-        return (app.frames - f0) / (time.perf_counter() - t0)
-
     def bench(ctx, app):
-        for name in ("Curves", "Components", "Main view", "Weights"):
-            hello_imgui.get_runner_params().docking_params.dockable_window_of_name(name).focus_window_at_next_frame = True
+        show_measured_panels(hello_imgui)
         app.probe["enabled"] = False  # read-backs only for the latency part below
         ctx.yield_(30)
         app.ui.draw_views = False
-        results["baseline"] = measure(ctx, app)
+        results["baseline"] = measure(ctx, app, 150)
         app.ui.draw_views = True
         ctx.yield_(10)
-        results["playing"] = measure(ctx, app)
+        results["playing"] = measure(ctx, app, 150)
         # Latency: pixels read back on the GUI thread every frame from here on.
         app.probe["enabled"] = True
         s = app.session
