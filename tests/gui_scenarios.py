@@ -67,8 +67,8 @@ def scenario_weight(ctx, app, out):
         ctx.yield_(1)
     out["weight_after"] = s.state.weights[style]
     gpu, cpu = app.probe["preview_gpu"], app.probe["preview_cpu"]
-    sk = s.results.model.data_.reference.skeleton
-    out["gpu_cpu_error"] = float(np.abs(gpu - cpu).max() / height(sk))
+    h = height(s.results.model.data_.reference)
+    out["gpu_cpu_error"] = float(np.abs(gpu - cpu).max() / h)
     # The CPU path computed here, independently of the track: E{x} + P A (w u' + o) + residual + root.
     preview = app.views.scenes.preview
     t = min(app.ui.playback.time * preview.fps, preview.n_frames - 1)
@@ -78,7 +78,7 @@ def scenario_weight(ctx, app, out):
     x = model.mean_ + model.mixing_ @ (w * preview.sources[i]) + (model.data_.x - model.reconstruction())[i]
     root = model.data_.reference.root_positions[i] * np.array([1, 0, 1])
     expected = x.reshape(-1, 3) + root + preview.offset
-    out["independent_error"] = float(np.abs(gpu - expected).max() / height(sk)) if abs(t - i) < 1e-9 else None
+    out["independent_error"] = float(np.abs(gpu - expected).max() / h) if abs(t - i) < 1e-9 else None
     wait_processed(ctx, app)
     ctx.yield_(3)
     after = app.probe["main_pixels"]

@@ -40,7 +40,7 @@ def _compare(motion, frames):
     blender = np.array([[(x, -z, y) for x, y, z in [p[f, j] for j in sk.body_joints]] for f in range(motion.n_frames)])
     heads = np.array([[fr[sk.names[j]] for j in sk.body_joints] for fr in frames])
     assert heads.shape == blender.shape
-    return np.abs(heads - blender).max() / height(sk)
+    return np.abs(heads - blender).max() / height(motion)
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,7 @@ def test_round_trip_of_every_representation(name):
     x = rep.encode(m)
     assert x.shape[0] == m.n_frames and len(rep.labels(m.skeleton)) == x.shape[1]
     back = rep.decode(x, m)
-    np.testing.assert_allclose(positions(back), positions(m), atol=1e-9 * height(m.skeleton))
+    np.testing.assert_allclose(positions(back), positions(m), atol=1e-9 * height(m))
 
 
 def test_points_remove_only_the_horizontal_root_path():
@@ -68,7 +68,7 @@ def _pca_edit(points: np.ndarray, component: int, amount: float) -> np.ndarray:
                                   "xia/depressed_13_000.bvh"])
 def test_points_inverse_accuracy_on_real_clips(mocap, name):
     m = read_bvh(clip_path(mocap, name))
-    h = height(m.skeleton)
+    h = height(m)
     target = positions(m)
     # Reference rotations from the identity pose: nothing is copied from the answer.
     reference = m.replace(rotations=quat.identity((m.n_frames, m.skeleton.n_joints)))

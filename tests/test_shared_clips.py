@@ -23,7 +23,7 @@ def test_clip_loads_round_trips_and_keeps_bone_lengths(mocap, name, tmp_path):
     assert m.fps == 120.0 and m.n_frames == raw.channel_values.shape[0]
     p = positions(m)
     lengths = bone_lengths(m.skeleton, p)
-    assert np.ptp(lengths, axis=0).max() < 1e-9 * height(m.skeleton)
+    assert np.ptp(lengths, axis=0).max() < 1e-9 * height(m)
     out = tmp_path / "out.bvh"
     write_bvh(m, out, frame_time=raw.frame_time_text)
     back = read_bvh(out)

@@ -42,7 +42,7 @@ def test_stance_foot_does_not_slide(gait):
 def test_no_foot_below_ground(gait):
     _, m, p = gait
     feet = [m.skeleton.index(n) for n in m.skeleton.names if "Foot" in n or "Toe" in n]
-    assert p[:, feet, 1].min() > -1e-6 * height(m.skeleton)
+    assert p[:, feet, 1].min() > -1e-6 * height(m)
 
 
 def test_loop_seam_is_continuous(gait):

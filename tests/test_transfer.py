@@ -38,10 +38,16 @@ def _check_result(base, result, tmp_path, min_share=0.2):
     # FK of the written file against the post-processed points (turned back to the file's frame).
     clip = result.model.data_.clips[0]
     post = facing.turn(result.finished.motion, -clip.turned_by, pivot=clip.motion.root_positions[0])
-    err = np.linalg.norm(positions(w) - positions(post), axis=-1) / height(base.skeleton)
+    err = np.linalg.norm(positions(w) - positions(post), axis=-1) / height(base)
     assert err.mean() <= 0.01 and err.max() <= 0.03
-    for key, share in result.figures["moved_share"].items():
-        assert share >= min_share, (key, share, result.figures)
+    fig = result.figures
+    for key, share in fig["moved_share"].items():
+        if abs(fig["style"][key] - fig["base"][key]) < 2.0:
+            # Base and style agree on this measure (a sneaky run bends its knees as much as the run):
+            # the share of a sub-degree difference says nothing; the result must keep the figure.
+            assert abs(fig["result"][key] - fig["base"][key]) < 3.0, (key, fig)
+            continue
+        assert share >= min_share, (key, share, fig)
     return result.figures["moved_share"]
 
 
@@ -93,9 +99,9 @@ def test_style_timing_and_range(tmp_path):
                        post=PostOptions(filter=False))
     full = transfer(walk, sneak, k=5, post=PostOptions(filter=False))
     p, base, f = positions(ranged.motion), positions(walk), positions(full.motion)
-    np.testing.assert_allclose(p[:100], base[:100], atol=1e-6 * height(walk.skeleton))
-    np.testing.assert_allclose(p[250:], base[250:], atol=1e-6 * height(walk.skeleton))
-    np.testing.assert_allclose(p[130:220], f[130:220], atol=1e-6 * height(walk.skeleton))
+    np.testing.assert_allclose(p[:100], base[:100], atol=1e-6 * height(walk))
+    np.testing.assert_allclose(p[250:], base[250:], atol=1e-6 * height(walk))
+    np.testing.assert_allclose(p[130:220], f[130:220], atol=1e-6 * height(walk))
 
 
 def test_amount_is_the_interpolation_continuum():

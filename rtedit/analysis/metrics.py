@@ -179,15 +179,15 @@ def representation_table(motions, k: int = 5, seed: int = 0) -> list[dict]:
     """
     from rtedit.decompose.ica import MotionICA
     from rtedit.decompose.prepare import join
-    from rtedit.motion.kinematics import bone_lengths, height, positions
+    from rtedit.motion.kinematics import body_height, bone_lengths, positions
     rows = []
     for name in ("points", "quaternions", "euler", "expmap"):
         fd = join(list(motions), representation=name)
         model = MotionICA(k, representation=name, random_state=seed).fit(fd)
         ref = fd.reference
         sk = ref.skeleton
-        h = height(sk)
         truth = positions(ref)
+        h = body_height(sk, truth)
         recon = fd.positions(model.reconstruction())
         err = float(np.mean(np.linalg.norm(recon - truth, axis=-1)) / h)
         rest = np.linalg.norm(sk.offsets, axis=-1)

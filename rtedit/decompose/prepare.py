@@ -3,7 +3,7 @@
 By default, each step switchable: leave out a leading reference pose (CMU
 clips start with one); resample every clip to the base (first) clip's frame
 rate; retarget the other clips onto the base skeleton (their joint rotations
-on the base's bone offsets, root path scaled by body height), so differing
+on the base's bone offsets, root path scaled by leg length), so differing
 proportions do not become a component; turn every clip to face +Z, for the
 whole clip or frame by frame for clips that turn while they move (without
 this a component captures the turn and the result moonwalks).
@@ -19,7 +19,7 @@ from rtedit.decompose.features import FeatureData
 from rtedit.errors import MotionError
 from rtedit.motion import facing as facing_mod
 from rtedit.motion.checks import leading_rest_pose
-from rtedit.motion.kinematics import height
+from rtedit.motion.contacts import leg_length
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion import representations
 
@@ -57,13 +57,13 @@ class PreparedClip:
 def retarget(motion: Motion, base: Motion) -> Motion:
     """``motion``'s joint rotations on ``base``'s skeleton.
 
-    The root path is scaled by the ratio of body heights so that the feet
+    The root path is scaled by the ratio of leg lengths so that the feet
     keep their contact with the ground.
     """
     diff = base.skeleton.same_topology(motion.skeleton)
     if diff is not None:
         raise MotionError(f"cannot retarget: {diff}")
-    scale = height(base.skeleton) / height(motion.skeleton)
+    scale = leg_length(base.skeleton) / leg_length(motion.skeleton)
     tr = np.broadcast_to(base.skeleton.offsets, motion.translations.shape).copy()
     has_pos = base.skeleton.has_position
     tr[:, has_pos] = motion.translations[:, has_pos] * scale

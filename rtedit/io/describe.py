@@ -20,7 +20,7 @@ def describe(path: str, data) -> dict:
             "path": path, "kind": "skeleton", "frames": data.n_frames, "fps": data.fps,
             "duration": data.duration, "joints": len(joints), "end_sites": int(sum(sk.end_sites)),
             "channels": sk.n_channels, "units": "file units (BVH states none)",
-            "height": height(sk),
+            "height": height(data),
             "rotation_orders": sorted({sk.rotation_order(j) for j in sk.body_joints if sk.rotation_order(j)}),
             "position_joints": [sk.names[j] for j in range(sk.n_joints) if sk.position_axes(j)],
         }

@@ -21,4 +21,4 @@ def leading_rest_pose(motion: Motion) -> bool:
     p = p - p[:, :1]
     steps = np.linalg.norm(p[1:] - p[:-1], axis=-1).max(axis=-1)
     first, later = steps[0], np.median(steps[1:])
-    return bool(first > 0.05 * height(motion.skeleton) and first > 20.0 * later)
+    return bool(first > 0.05 * height(motion) and first > 20.0 * later)

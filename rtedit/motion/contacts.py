@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.motion.kinematics import height
+from rtedit.motion.kinematics import body_height
 from rtedit.motion.roles import roles_of
 from rtedit.motion.skeleton import Skeleton
 
@@ -30,7 +30,7 @@ def foot_contacts(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
     -------
     dict of {"Left", "Right"} to ndarray of shape (n_frames,) of bool
     """
-    h = height(skeleton)
+    h = body_height(skeleton, global_positions)
     out = {}
     for side in SIDES:
         a = _ankle(skeleton, side, global_positions, "to find foot contacts")
@@ -68,6 +68,6 @@ def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
         travel += float(step[both].sum())
         time += float(both.sum()) / fps
     per_s = travel / time if time > 0 else 0.0
-    metres_per_unit = ASSUMED_BODY_HEIGHT_M / height(skeleton)
+    metres_per_unit = ASSUMED_BODY_HEIGHT_M / body_height(skeleton, global_positions)
     return {"units_per_s": per_s, "cm_per_s": 100.0 * per_s * metres_per_unit,
             "leg_per_s": per_s / leg_length(skeleton), "contact_s": time}

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.motion import quaternion as quat
 from rtedit.motion.motion import Motion
 from rtedit.motion.roles import roles_of
 from rtedit.motion.skeleton import Skeleton
@@ -114,49 +113,46 @@ def rigid_bones(skeleton: Skeleton) -> np.ndarray:
     return below
 
 
-def rest_positions(skeleton: Skeleton) -> np.ndarray:
-    """Joint positions of the rest pose (all rotations identity), shape (n_joints, 3)."""
-    t = skeleton.offsets.copy()
-    return forward_kinematics(skeleton, quat.identity((skeleton.n_joints,)), t)[1]
+def body_height(skeleton: Skeleton, global_positions: np.ndarray, up: int = 1) -> float:
+    """Body height measured on the animated body: from the lowest foot point to the top of the head.
 
+    Per frame, the extent along ``up`` from the lowest joint of the ankle
+    chains to the highest joint of the head chain (the roles' ankle and head
+    with everything below them); the clip's figure is the 95th percentile over
+    frames, the body at its most upright. Without those roles, the extent of
+    the body's joints (the pelvis and :func:`rigid_bones`). A ground root
+    never counts, and neither does the rest pose.
 
-def height(skeleton: Skeleton) -> float:
-    """Body height: the vertical extent of the rest pose with its legs straightened.
+    Parameters
+    ----------
+    global_positions : ndarray of shape (n_frames, n_joints, 3)
 
-    Measured as the sum of bone lengths from the lowest foot joint up to the
-    pelvis plus from the pelvis to the highest head joint, which does not
-    depend on how the rest pose spreads (or lays out) the legs. The foot and
-    head are the ends of the roles' ankle and head chains; without those
-    roles, the lowest and highest rest joints.
+    Returns
+    -------
+    float
+        In file units; positive (the largest extent of the body when it has no vertical extent).
     """
-    lengths = np.linalg.norm(skeleton.offsets, axis=-1)
-    rest = rest_positions(skeleton)
-    roles = roles_of(skeleton)
-    stop = roles.get("pelvis") or 0
-
-    def chain_length(j: int) -> float:
-        total = 0.0
-        while j > 0 and j != stop:
-            total += lengths[j]
-            j = skeleton.parents[j]
-        return total
-
-    foot = [roles.get(f"{s}_ankle") for s in ("left", "right")]
+    p = np.asarray(global_positions, dtype=np.float64).reshape(-1, skeleton.n_joints, 3)
+    roles = roles_of(skeleton, p[0])
+    feet = [roles.get(f"{s}_ankle") for s in ("left", "right")]
     head = roles.get("head")
-    if None not in foot and head is not None:
-        upright = rest[head, 1] > rest[stop, 1] > max(rest[j, 1] for j in foot)
-
-        def end(j: int, sign: float) -> int:
-            """The lowest (highest) rest joint of a subtree when the rest pose stands, else its longest chain."""
-            below = [j] + skeleton.descendants(j)
-            if upright:
-                return below[int(np.argmax([sign * rest[k, 1] for k in below]))]
-            return max(below, key=chain_length)
-
-        h = max(chain_length(end(j, -1.0)) for j in foot) + chain_length(end(head, 1.0))
+    if None not in feet and head is not None:
+        tops = [head] + skeleton.descendants(head)
+        bottoms = [k for j in feet for k in [j] + skeleton.descendants(j)]
     else:
-        h = chain_length(int(np.argmin(rest[:, 1]))) + chain_length(int(np.argmax(rest[:, 1])))
-    return float(h if h > 0 else np.ptp(rest, axis=0).max())
+        body = np.flatnonzero(rigid_bones(skeleton))
+        tops = bottoms = list(body) + [roles.get("pelvis") or 0]
+    extent = p[:, tops, up].max(axis=1) - p[:, bottoms, up].min(axis=1)
+    h = float(np.percentile(extent, 95))
+    if h > 0:
+        return h
+    body = p[:, sorted(set(tops) | set(bottoms))]
+    return float(max(np.ptp(body, axis=1).max(), 1e-12))
+
+
+def height(motion: Motion) -> float:
+    """:func:`body_height` of a motion, in file units."""
+    return body_height(motion.skeleton, positions(motion))
 
 
 def joint_angle(global_positions: np.ndarray, a: int, b: int, c: int) -> np.ndarray:

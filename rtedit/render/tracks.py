@@ -153,7 +153,7 @@ class MotionTrack(CpuTrack):
         joints, parents, sides, head = skeleton_topology(motion.skeleton)
         self._set_points(positions(motion)[:, joints])
         recon = Reconstruction(ctx, np.zeros((len(joints), 3)), per_frame=True)
-        self.layer = SkeletonLayer(recon, parents, sides, height(motion.skeleton),
+        self.layer = SkeletonLayer(recon, parents, sides, height(motion),
                                    PALETTE["base"] if color is None else np.asarray(color), head, label)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
@@ -217,7 +217,7 @@ class ModelTrack(Track):
             ref = fd.reference
             self.root = body_path(ref)[rows] * np.array([1.0, 0.0, 1.0])
             _, parents, sides, head = skeleton_topology(ref.skeleton)
-            self.layer = SkeletonLayer(recon, parents, sides, height(ref.skeleton),
+            self.layer = SkeletonLayer(recon, parents, sides, height(ref),
                                        PALETTE["component"] if color is None else np.asarray(color), head, label)
         else:
             self.root = np.zeros((self.n_frames, 3))
