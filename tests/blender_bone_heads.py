@@ -1,7 +1,10 @@
-"""Run inside Blender's Python (the ``bpy`` package): import a BVH with Blender's
+"""Run inside Blender's Python (the ``bpy`` package): import BVH files with Blender's
 own importer and print every bone's head position per frame as JSON.
 
-Usage: python blender_bone_heads.py FILE.bvh OUT.json
+Usage: python blender_bone_heads.py OUT.json FILE.bvh [FILE.bvh ...]
+
+OUT.json holds ``{"clips": {FILE: [{bone: [x, y, z], ...} per frame]}}`` in
+Blender's world frame (Z up).
 """
 
 import json
@@ -10,7 +13,7 @@ import sys
 import bpy
 
 
-def main(path: str, out: str) -> None:
+def bone_heads(path: str) -> list:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     bpy.ops.import_anim.bvh(filepath=path, global_scale=1.0, axis_forward="-Z", axis_up="Y",
                             rotate_mode="NATIVE", use_fps_scale=False, update_scene_fps=False,
@@ -22,8 +25,13 @@ def main(path: str, out: str) -> None:
     for f in range(first, last + 1):
         scene.frame_set(f)
         frames.append({b.name: list(obj.matrix_world @ b.head) for b in obj.pose.bones})
+    return frames
+
+
+def main(out: str, paths: list) -> None:
+    clips = {p: bone_heads(p) for p in paths}
     with open(out, "w") as fh:
-        json.dump({"frames": frames}, fh)
+        json.dump({"clips": clips}, fh)
 
 
-main(sys.argv[1], sys.argv[2])
+main(sys.argv[1], sys.argv[2:])
