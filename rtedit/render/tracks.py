@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.motion.kinematics import body_path, height, positions, rigid_bones
-from rtedit.motion.roles import roles_of
+from rtedit.motion.roles import SIDES, name_key, roles_of
 from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
 
 
@@ -45,10 +45,11 @@ def skeleton_topology(skeleton):
     parents : ndarray of int
         Parent of each drawn joint, in drawn numbering.
     sides : ndarray of int
-        +1 left, -1 right, 0 centre, from the joint names.
+        +1 left, -1 right, 0 centre (:func:`joint_sides`).
     head : int or None
     """
-    pelvis = roles_of(skeleton).get("pelvis") or 0
+    roles = roles_of(skeleton)
+    pelvis = roles.get("pelvis") or 0
     body = rigid_bones(skeleton)
     body[pelvis] = True
     joints = np.array([j for j in skeleton.body_joints if body[j]])
@@ -59,16 +60,60 @@ def skeleton_topology(skeleton):
         while p >= 0 and int(p) not in index:
             p = skeleton.parents[p]
         parents.append(index.get(int(p), -1))
-    names = [skeleton.names[j] for j in joints]
-    sides = [1 if _on_side(n, "left") else -1 if _on_side(n, "right") else 0 for n in names]
-    head = next((k for k, n in enumerate(names) if n.lower() == "head"), None)
-    return joints, np.array(parents), np.array(sides), head
+    head = roles.get("head")
+    return joints, np.array(parents), joint_sides(skeleton)[joints], index.get(head) if head is not None else None
 
 
-def _on_side(name: str, side: str) -> bool:
-    """Whether a joint name is on ``side`` ("left" or "right"): ``LeftArm``, ``LArm``, ``l_arm``."""
-    initial = side[0].upper()
-    return name.lower().startswith((side, side[0] + "_")) or (name[:1] == initial and name[1:2].isupper())
+def joint_sides(skeleton) -> np.ndarray:
+    """The side of every joint: +1 left, -1 right, 0 centre, shape (n_joints,).
+
+    A joint is on the side of the role chain it belongs to
+    (:func:`~rtedit.motion.roles.roles_of`), whatever the rig calls it:
+
+    - at or below a side's role joint (``left_hip``, ``left_clavicle``,
+      ``left_wrist``...), the side of the nearest such role above it
+      (fingers, toes, twist joints);
+    - the pelvis, the spine, neck and head and every joint above them: centre;
+    - otherwise, above role joints of one side only (CMU's ``LHipJoint``
+      between the pelvis and ``LeftUpLeg``): that side; of both: centre.
+
+    Only a joint no role speaks for (an eye on the head; every joint when
+    the skeleton has no roles) takes its side from its name
+    (:func:`~rtedit.motion.roles.name_key`).
+    """
+    roles = roles_of(skeleton)
+    parents = skeleton.parents
+    n = skeleton.n_joints
+    mark = np.zeros(n, dtype=int)
+    centre = np.zeros(n, dtype=bool)
+    for role, j in roles.joints.items():
+        side = role.split("_", 1)[0]
+        if side in SIDES:
+            mark[j] = 1 if side == "left" else -1
+        else:
+            centre[j] = True
+    nearest = mark.copy()  # the side of the nearest side role at or above (parents come first)
+    for j in range(n):
+        if not nearest[j] and parents[j] >= 0:
+            nearest[j] = nearest[parents[j]]
+    under = np.zeros(n, dtype=int)  # bit 1: a left role at or below, bit 2: a right one
+    for j in range(n - 1, -1, -1):
+        under[j] |= 1 if mark[j] > 0 else 2 if mark[j] < 0 else 0
+        if parents[j] >= 0:
+            under[parents[j]] |= under[j]
+            centre[parents[j]] |= centre[j]
+    out = np.zeros(n, dtype=int)
+    for j in range(n):
+        if nearest[j]:
+            out[j] = nearest[j]
+        elif centre[j] or under[j] == 3:
+            out[j] = 0
+        elif under[j]:
+            out[j] = 1 if under[j] == 1 else -1
+        else:
+            side = name_key(skeleton.names[j])[0]
+            out[j] = 1 if side == "left" else -1 if side == "right" else 0
+    return out
 
 
 class Track:
