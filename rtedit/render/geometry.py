@@ -24,6 +24,27 @@ def cylinder(segments: int = 16) -> tuple[np.ndarray, np.ndarray]:
     return np.array(tris_p, dtype="f4"), np.array(tris_n, dtype="f4")
 
 
+def ground_marker(segments: int = 32, ring: float = 0.62, dot: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+    """A flat target in the XZ plane (y = 0), as triangles facing up: a ring and a dot.
+
+    The ring runs from radius ``ring`` to 1, the dot from 0 to ``dot``; every
+    normal is +Y, so it shades as the flat thing it is.
+
+    Returns
+    -------
+    positions, normals : ndarray of shape (9 * segments, 3)
+    """
+    a = np.linspace(0, 2 * np.pi, segments + 1)
+    circle = np.stack([np.cos(a), np.zeros_like(a), np.sin(a)], -1)
+    tris = []
+    for i in range(segments):
+        c0, c1 = circle[i], circle[i + 1]
+        tris += [ring * c0, c0, c1, ring * c0, c1, ring * c1, np.zeros(3), dot * c0, dot * c1]
+    p = np.array(tris, dtype="f4")
+    n = np.tile(np.array([0.0, 1.0, 0.0], dtype="f4"), (len(p), 1))
+    return p, n
+
+
 def quad() -> np.ndarray:
     """Two triangles covering [-1, 1]^2, shape (6, 2)."""
     return np.array([(-1, -1), (1, -1), (1, 1), (-1, -1), (1, 1), (-1, 1)], dtype="f4")

@@ -115,6 +115,9 @@ def _set(program, names: frozenset, name: str, value) -> None:
 LEFT_TINT = np.array([0.95, 0.45, 0.25])
 RIGHT_TINT = np.array([0.25, 0.55, 0.95])
 
+MARKER_GREY = np.array([0.46, 0.47, 0.50])  # a ground root's marker: the character's colour greyed
+MARKER_RADIUS = 0.045  # of the body height: a marker 9 % of it across
+
 PALETTE = {
     "base": np.array([0.62, 0.66, 0.72]),
     "style": np.array([0.45, 0.72, 0.50]),
@@ -142,6 +145,10 @@ class SkeletonLayer:
     head : int or None
         Index of the head joint (drawn larger).
     label : str
+    ground_root : int or None
+        Index in ``recon`` of a game rig's ground root (a point after the
+        joints, not a joint): drawn with the ground, as a small flat marker
+        on it under the root, never as a bone.
     """
 
     recon: Reconstruction
@@ -151,6 +158,7 @@ class SkeletonLayer:
     color: np.ndarray = field(default_factory=lambda: PALETTE["base"].copy())
     head: int | None = None
     label: str = ""
+    ground_root: int | None = None
 
     def instance_data(self):
         """Per-bone and per-joint instance arrays."""
@@ -169,6 +177,18 @@ class SkeletonLayer:
             joint["radius"][self.head] = 0.062 * h
             joint["color"][self.head] = self.color
         return bone, joint
+
+    def marker_data(self) -> np.ndarray:
+        """The ground root's marker as one instance of the bone program (a flat shape, zero length).
+
+        Its radius is :data:`MARKER_RADIUS` of the body height, its colour the
+        character's colour greyed (muted, and still telling whose it is).
+        """
+        marker = np.zeros(1, dtype=[("joints", "i4", 2), ("radii", "f4", 2), ("color", "f4", 3)])
+        marker["joints"] = (self.ground_root, self.ground_root)
+        marker["radii"] = (MARKER_RADIUS * self.height,) * 2
+        marker["color"] = 0.6 * self.color + 0.4 * MARKER_GREY
+        return marker
 
     def _tint(self, side: int) -> np.ndarray:
         if side > 0:

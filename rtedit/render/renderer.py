@@ -14,13 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtedit.render.camera import Camera
-from rtedit.render.geometry import cylinder, indexed, quad
+from rtedit.render.geometry import cylinder, ground_marker, indexed, quad
 from rtedit.render.gpu_cache import GpuCache
 from rtedit.render.layers import MeshLayer, PointCloudLayer, SkeletonLayer
 from rtedit.render.shaders import ShaderLibrary
 
 BACKGROUND = (0.115, 0.125, 0.145)
 SPLAT_ABOVE = 20_000  # points; larger clouds are splatted by a compute shader
+MARKER_LIFT = 0.003  # of the body height: a ground root's marker above the ground grid (no depth fight)
 
 
 @dataclass
@@ -70,6 +71,7 @@ class Renderer:
         cyl, cyl_index = indexed(np.concatenate([cyl_p, cyl_n], axis=1))
         self._cylinder = (ctx.buffer(cyl.tobytes()), ctx.buffer(cyl_index.tobytes()))
         self._quad = ctx.buffer(quad().tobytes())
+        self._marker = ctx.buffer(np.concatenate(ground_marker(), axis=1).tobytes())
         # A complete framebuffer to bind when nothing is drawn (a standalone context has no
         # default one, and transform feedback still needs a complete framebuffer bound).
         self._idle_color = ctx.renderbuffer((1, 1))
@@ -78,11 +80,14 @@ class Renderer:
         self._splat_empty = None
 
     def _skeleton_gpu(self, layer: SkeletonLayer) -> tuple:
-        """The layer's bone, joint and shadow vertex arrays (bones ``None`` without bones), made once."""
-        return self._gpu.get(layer, "skeleton", lambda: self._make_skeleton(layer))[:3]
+        """The layer's bone, joint, shadow and ground-marker vertex arrays, made once.
+
+        Bones are ``None`` without bones, the marker without a ground root.
+        """
+        return self._gpu.get(layer, "skeleton", lambda: self._make_skeleton(layer))[:4]
 
     def _make_skeleton(self, layer: SkeletonLayer) -> tuple:
-        """Vertex arrays over instance buffers of the layer's bones and joints, instance counts set."""
+        """Vertex arrays over instance buffers of the layer's bones, joints and marker, instance counts set."""
         ctx = self.ctx
         bone, joint = layer.instance_data()
         bones, joints = ctx.buffer(bone.tobytes()), ctx.buffer(joint.tobytes())
@@ -101,7 +106,17 @@ class Renderer:
                                       [(self._quad, "2f", "in_corner"),
                                        (joints, "i4 f4 12x/i", "in_joint", "in_radius")])
         joint_vao.instances = shadow_vao.instances = len(joint)
-        return bone_vao, joint_vao, shadow_vao, bones, joints
+        marker_vao = markers = None
+        if layer.ground_root is not None:
+            # The bone program with a flat shape over a zero-length bone: it reads the ground
+            # root's point from the same reconstruction as the joints (see _ground_marker).
+            markers = ctx.buffer(layer.marker_data().tobytes())
+            marker_vao = ctx.vertex_array(
+                self.shaders.program("bones.vert", "lit.frag"),
+                [(self._marker, "3f 3f", "in_position", "in_normal"),
+                 (markers, "2i4 2f4 3f4/i", "in_joints", "in_radii", "in_color")])
+            marker_vao.instances = 1
+        return bone_vao, joint_vao, shadow_vao, marker_vao, bones, joints, markers
 
     def _shared_vao(self, purpose: str, program, content: list | None = None):
         """One vertex array for ``program`` that every layer uses (``content`` none: the shader fetches)."""
@@ -132,7 +147,7 @@ class Renderer:
         """
         self.ctx.detect_framebuffer(0).use()
         self._gpu.release_all()
-        for obj in (*self._cylinder, self._quad, self._idle, self._idle_color):
+        for obj in (*self._cylinder, self._quad, self._marker, self._idle, self._idle_color):
             obj.release()
         self.shaders.release()
 
@@ -163,6 +178,7 @@ class Renderer:
             for layer in scene.layers:
                 if isinstance(layer, SkeletonLayer):
                     self._shadows(layer, scene, vp)
+                    self._ground_marker(layer, scene, vp, eye)
         for layer in scene.layers:
             if isinstance(layer, SkeletonLayer):
                 self._skeleton(layer, vp, eye)
@@ -202,6 +218,27 @@ class Renderer:
         vao.render(self.moderngl.TRIANGLES)
         self.ctx.depth_mask = True
         self.ctx.disable(self.moderngl.BLEND)
+
+    def _ground_marker(self, layer: SkeletonLayer, scene: Scene, vp: bytes, eye) -> None:
+        """A game rig's ground root as a flat marker on the ground, under where the root is this frame.
+
+        The layer's world matrix is followed by a flattening onto the ground
+        plane (row vectors: Y becomes the ground height, lifted a little off
+        the grid), so the root's X and Z come from the reconstruction as every
+        joint's do, on the CPU and the GPU path alike.
+        """
+        vao = self._skeleton_gpu(layer)[3]
+        if vao is None:
+            return
+        prog = vao.program
+        layer.recon.bind(prog)
+        flat = np.eye(4)
+        flat[1, 1] = 0.0
+        flat[3, 1] = scene.ground_height + MARKER_LIFT * layer.height
+        prog["world"].write((layer.recon.world.astype(np.float64) @ flat).astype("f4"))
+        prog["view_projection"].write(vp)
+        prog["camera_position"].value = eye
+        vao.render(self.moderngl.TRIANGLES)
 
     def _skeleton(self, layer: SkeletonLayer, vp: bytes, eye) -> None:
         for vao in self._skeleton_gpu(layer)[:2]:

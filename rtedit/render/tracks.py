@@ -11,6 +11,11 @@
 
 Frames may be fractional (video resampling): coefficients, root offsets and
 CPU positions are interpolated linearly.
+
+A game rig's ground root (:func:`ground_root`) is not one of the body's
+points: both paths upload it after the drawn joints, for the marker drawn on
+the ground under it, and leave it out of :meth:`Track.positions_at` (what
+cameras frame and labels avoid).
 """
 
 from __future__ import annotations
@@ -32,11 +37,23 @@ def _lerp_rows(x: np.ndarray, t: float) -> np.ndarray:
     return x[i] * (1 - a) + x[j] * a
 
 
+def ground_root(skeleton) -> int | None:
+    """The skeleton's root when it lies above the pelvis (a game rig's ``joint_Root``), else ``None``.
+
+    It is not part of the body: it is drawn as a small marker on the ground
+    (:attr:`~rtedit.render.layers.SkeletonLayer.ground_root`), never as a
+    bone, and no capsule size, camera framing or body height counts it.
+    """
+    pelvis = roles_of(skeleton).get("pelvis") or 0
+    return 0 if pelvis != 0 and not skeleton.end_sites[0] else None
+
+
 def skeleton_topology(skeleton):
     """Drawn joints (End Sites and a ground root above the pelvis left out), their parents and sides, and the head.
 
     A game rig's static ``joint_Root`` is not part of the body: drawn, it would
-    be a bone from the origin to the hips, and it would size every capsule.
+    be a bone from the origin to the hips, and it would size every capsule
+    (it is drawn as a marker on the ground instead, see :func:`ground_root`).
 
     Returns
     -------
@@ -137,6 +154,14 @@ class Track:
         """Centroid of :meth:`positions_at` (what a following camera tracks), shape (3,)."""
         return self.positions_at(t).mean(axis=0)
 
+    def ground_root_at(self, t: float) -> np.ndarray | None:
+        """World position (placed) of the skeleton's ground root at frame ``t``, shape (3,); ``None`` without one.
+
+        Not one of :meth:`positions_at`'s points: the marker drawn on the
+        ground under it frames nothing and sizes nothing.
+        """
+        return None
+
     def sample_positions(self, count: int = 24) -> np.ndarray:
         """World positions at ``count`` frames spread over the clip (for framing a camera)."""
         frames = np.linspace(0, self.n_frames - 1, min(count, self.n_frames))
@@ -160,13 +185,21 @@ class CpuTrack(Track):
     """Positions computed in numpy (``self.points``, frames x points x 3), uploaded each frame.
 
     Their per-frame centroids are kept too, so that a following camera costs
-    O(1) per frame rather than a pass over every point.
+    O(1) per frame rather than a pass over every point. A skeleton's ground
+    root (``self.ground``, frames x 3) is uploaded after them, as the one
+    extra point of the reconstruction.
     """
 
     points: np.ndarray
+    ground: np.ndarray | None = None
 
     def set_frame(self, t: float) -> None:
-        self.layer.recon.set_frame(frame=_lerp_rows(self.points, t))
+        self.layer.recon.set_frame(frame=_lerp_rows(self._uploaded, t))
+
+    def ground_root_at(self, t: float) -> np.ndarray | None:
+        if self.ground is None:
+            return None
+        return self._world(_lerp_rows(self.ground, t), t)[:3]
 
     def positions_at(self, t: float) -> np.ndarray:
         return self._world(_lerp_rows(self.points, t), t)[:, :3]
@@ -174,9 +207,11 @@ class CpuTrack(Track):
     def center_at(self, t: float) -> np.ndarray:
         return self._world(_lerp_rows(self._centroids, t), t)[:3]
 
-    def _set_points(self, points: np.ndarray) -> None:
+    def _set_points(self, points: np.ndarray, ground: np.ndarray | None = None) -> None:
         self.points = points
+        self.ground = ground
         self._centroids = points.mean(axis=1)
+        self._uploaded = points if ground is None else np.concatenate([points, ground[:, None]], axis=1)
 
 
 def cloud_layer(recon: Reconstruction, samples: np.ndarray, point_size: float | None, label: str) -> PointCloudLayer:
@@ -196,10 +231,13 @@ class MotionTrack(CpuTrack):
         self.up = up
         self.n_frames, self.fps = motion.n_frames, motion.fps
         joints, parents, sides, head = skeleton_topology(motion.skeleton)
-        self._set_points(positions(motion)[:, joints])
-        recon = Reconstruction(ctx, np.zeros((len(joints), 3)), per_frame=True)
+        root = ground_root(motion.skeleton)
+        p = positions(motion)
+        self._set_points(p[:, joints], None if root is None else p[:, root])
+        recon = Reconstruction(ctx, np.zeros((self._uploaded.shape[1], 3)), per_frame=True)
         self.layer = SkeletonLayer(recon, parents, sides, height(motion),
-                                   PALETTE["base"] if color is None else np.asarray(color), head, label)
+                                   PALETTE["base"] if color is None else np.asarray(color), head, label,
+                                   ground_root=None if root is None else len(joints))
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
 
@@ -253,17 +291,31 @@ class ModelTrack(Track):
         residual = None
         if keep_residual:
             residual = (fd.x - model.reconstruction())[rows].reshape(-1, n_points, 3)
+        self._flat = (model.mean_, model.mixing_)  # the uploaded points' mean and mixing, flat, for the CPU
+        self._n_body = n_points
+        if fd.representation == "points":
+            # A model has a point per non-End-Site joint; the drawn joints leave out a ground root,
+            # uploaded after them for its marker (the shaders index points in drawn numbering).
+            ref = fd.reference
+            joints, parents, sides, head = skeleton_topology(ref.skeleton)
+            row = {int(j): i for i, j in enumerate(ref.skeleton.body_joints)}
+            root = ground_root(ref.skeleton)
+            uploaded = [row[int(j)] for j in joints] + ([] if root is None else [row[root]])
+            mean, mixing = mean[uploaded], mixing[uploaded]
+            residual = None if residual is None else residual[:, uploaded]
+            self._n_body = len(joints)
+            self._flat = (mean.reshape(-1), mixing.reshape(-1, self.k))
         self.residual = residual
         # The centroid is linear in the coefficients too: O(k) per frame for a following camera.
-        self._centroid_basis = (mean.mean(axis=0), mixing.mean(axis=0),
-                                None if residual is None else residual.mean(axis=1))
+        body = slice(0, self._n_body)
+        self._centroid_basis = (mean[body].mean(axis=0), mixing[body].mean(axis=0),
+                                None if residual is None else residual[:, body].mean(axis=1))
         recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
         if fd.representation == "points":
-            ref = fd.reference
             self.root = body_path(ref)[rows] * np.array([1.0, 0.0, 1.0])
-            _, parents, sides, head = skeleton_topology(ref.skeleton)
             self.layer = SkeletonLayer(recon, parents, sides, height(ref),
-                                       PALETTE["component"] if color is None else np.asarray(color), head, label)
+                                       PALETTE["component"] if color is None else np.asarray(color), head, label,
+                                       ground_root=None if root is None else self._n_body)
         else:
             self.root = np.zeros((self.n_frames, 3))
             self.layer = cloud_layer(recon, fd.x.reshape(fd.n_frames, n_points, 3), point_size, label)
@@ -298,13 +350,21 @@ class ModelTrack(Track):
         self.layer.recon.set_frame(self.coefficients(t), _lerp_rows(self.root, t),
                                    None if self.residual is None else _lerp_rows(self.residual, t))
 
-    def positions_at(self, t: float) -> np.ndarray:
-        c = self.coefficients(t)
-        n_points = self.model.mean_.shape[0] // 3
-        p = (self.model.mean_ + self.model.mixing_ @ c).reshape(n_points, 3)
+    def _points_at(self, t: float) -> np.ndarray:
+        """Every uploaded point at frame ``t``, unplaced: what the GPU reconstructs, (n_uploaded, 3)."""
+        mean, mixing = self._flat
+        p = (mean + mixing @ self.coefficients(t)).reshape(-1, 3)
         if self.residual is not None:
             p = p + _lerp_rows(self.residual, t)
-        return self._world(p + _lerp_rows(self.root, t), t)[:, :3]
+        return p + _lerp_rows(self.root, t)
+
+    def positions_at(self, t: float) -> np.ndarray:
+        return self._world(self._points_at(t)[: self._n_body], t)[:, :3]
+
+    def ground_root_at(self, t: float) -> np.ndarray | None:
+        if self.layer.ground_root is None:
+            return None
+        return self._world(self._points_at(t)[self._n_body], t)[:3]
 
     def center_at(self, t: float) -> np.ndarray:
         mean, mixing, residual = self._centroid_basis
