@@ -48,3 +48,7 @@ class MotionError(RteditError, ValueError):
 
 class OutputPathError(RteditError):
     """An output would overwrite an input or an existing file."""
+
+
+class RetargetError(MotionError):
+    """A clip cannot be put on another skeleton: the two share too few joint roles."""

@@ -21,6 +21,7 @@ from rtedit.motion import facing as facing_mod
 from rtedit.motion.checks import leading_rest_pose
 from rtedit.motion.contacts import leg_length
 from rtedit.motion.motion import Motion, concatenate
+from rtedit.motion.retarget import retarget_by_roles
 from rtedit.motion import representations
 
 TURNING_CLIP_DEG = 90.0  # a clip whose heading spans more than this is turned frame by frame
@@ -55,14 +56,22 @@ class PreparedClip:
 
 
 def retarget(motion: Motion, base: Motion) -> Motion:
-    """``motion``'s joint rotations on ``base``'s skeleton.
+    """``motion`` on ``base``'s skeleton.
 
-    The root path is scaled by the ratio of leg lengths so that the feet
-    keep their contact with the ground.
+    On a skeleton of the same topology (joint names and tree) the joint
+    rotations are copied and the root path is scaled by the ratio of leg
+    lengths so that the feet keep their contact with the ground. On another
+    skeleton the motion is retargeted through joint roles
+    (:func:`rtedit.motion.retarget.retarget_by_roles`): each role bone points
+    as the source's, the pelvis's path is scaled by the ratio of leg lengths.
+
+    Raises
+    ------
+    RetargetError
+        When the skeletons differ and share too few joint roles.
     """
-    diff = base.skeleton.same_topology(motion.skeleton)
-    if diff is not None:
-        raise MotionError(f"cannot retarget: {diff}")
+    if base.skeleton.same_topology(motion.skeleton) is not None:
+        return retarget_by_roles(motion, base)
     scale = leg_length(base.skeleton) / leg_length(motion.skeleton)
     tr = np.broadcast_to(base.skeleton.offsets, motion.translations.shape).copy()
     has_pos = base.skeleton.has_position
