@@ -41,6 +41,8 @@ Frame rates are left alone (resample first).
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 
 from rtedit.errors import MotionError, RetargetError
@@ -54,23 +56,34 @@ from rtedit.motion.skeleton import Skeleton
 REQUIRED_ROLES = ("pelvis", "neck", "head") + tuple(
     f"{s}_{p}" for s in SIDES for p in ("hip", "knee", "ankle", "shoulder", "elbow", "wrist"))
 
-# (joint role, child role, secondary axes best first). A secondary is ("bend", a, b, c), the normal of
-# the bones a -> b -> c, or one of the body's axes: "lateral" (left hip - right hip), "chest" (left
-# shoulder - right shoulder), "up" (pelvis -> neck), "forward" (lateral x up).
-LIMB_BONES = tuple((f"{s}_{a}", f"{s}_{b}", tuple(
-    (k[0],) + tuple(f"{s}_{r}" for r in k[1:]) if k[0] == "bend" else k for k in sec))
-    for s in SIDES for a, b, sec in (
-        ("hip", "knee", (("bend", "hip", "knee", "ankle"), ("lateral",))),
-        ("knee", "ankle", (("bend", "hip", "knee", "ankle"), ("lateral",))),
-        ("ankle", "toe", (("bend", "knee", "ankle", "toe"), ("lateral",))),
-        ("clavicle", "shoulder", (("up",), ("forward",))),
-        ("shoulder", "elbow", (("bend", "shoulder", "elbow", "wrist"), ("forward",), ("lateral",))),
-        ("elbow", "wrist", (("bend", "shoulder", "elbow", "wrist"), ("forward",), ("lateral",))),
-    )) + (("neck", "head", (("chest",), ("lateral",))),)
+
+def _limb_bones() -> tuple:
+    """(joint role, child role, secondary axes best first) of every limb bone and the neck.
+
+    A secondary axis is ``("bend", a, b, c)``, the normal of the bones
+    a -> b -> c (a hinge), or one of the body's axes: ``("lateral",)`` (left
+    hip - right hip), ``("chest",)`` (left shoulder - right shoulder),
+    ``("up",)`` (pelvis -> neck) or ``("forward",)`` (lateral x up).
+    """
+    out = []
+    for s in SIDES:
+        knee = ("bend", f"{s}_hip", f"{s}_knee", f"{s}_ankle")
+        ankle = ("bend", f"{s}_knee", f"{s}_ankle", f"{s}_toe")
+        elbow = ("bend", f"{s}_shoulder", f"{s}_elbow", f"{s}_wrist")
+        out += [(f"{s}_hip", f"{s}_knee", (knee, ("lateral",))),
+                (f"{s}_knee", f"{s}_ankle", (knee, ("lateral",))),
+                (f"{s}_ankle", f"{s}_toe", (ankle, ("lateral",))),
+                (f"{s}_clavicle", f"{s}_shoulder", (("up",), ("forward",))),
+                (f"{s}_shoulder", f"{s}_elbow", (elbow, ("forward",), ("lateral",))),
+                (f"{s}_elbow", f"{s}_wrist", (elbow, ("forward",), ("lateral",)))]
+    return tuple(out) + (("neck", "head", (("chest",), ("lateral",))),)
+
+
+LIMB_BONES = _limb_bones()
 # Role joints with no role bone below them, and the role whose reference pose they turn in.
 LEAVES = {"head": "neck", **{f"{s}_{p}": f"{s}_{q}" for s in SIDES for p, q in (("wrist", "elbow"),
                                                                                    ("toe", "ankle"))}}
-MIN_AXIS_STRENGTH = 0.05  # a secondary axis whose clip average is shorter than this (a limb that never bends) is skipped
+MIN_AXIS_STRENGTH = 0.05  # a secondary axis whose clip average is shorter (a limb that never bends) is skipped
 UPRIGHT_SHARE = 0.9  # a clip stands along an axis when its mean head-over-feet direction is this close to it
 
 
@@ -186,11 +199,10 @@ def check_roles(source: Roles, base: Roles) -> None:
         return
     src = source.source or "the clip"
     dst = base.source or "the base clip"
-    parts = [f"{', '.join(m)} missing in {name}" for m, name in ((in_source, src), (in_base, dst)) if m]
+    parts = [f"missing in {name}: {', '.join(m)}" for m, name in ((in_source, src), (in_base, dst)) if m]
     raise RetargetError(
-        f"{src}: cannot retarget onto the skeleton of {dst}: too few shared joint roles ({'; '.join(parts)}); "
-        f"retargeting needs {', '.join(REQUIRED_ROLES)} in both (name joints in a joint map, --joint-map "
-        f"map.json; rtedit info --json lists the roles found)")
+        f"{src}: cannot retarget onto the skeleton of {dst}: they share too few joint roles ({'; '.join(parts)}); "
+        f"name the joints in a joint map (--joint-map map.json; rtedit info --json lists the roles found)")
 
 
 def up_axis(motion: Motion) -> np.ndarray | None:
@@ -246,7 +258,7 @@ def _spine(src: _Clip, base: _Clip, rest_rot: np.ndarray, rest_tr: np.ndarray) -
     chain_b = [base.j("pelvis")] + base.roles.spine + [base.j("neck")]
     q = src.pos[:, chain_s]
     len_s = np.median(np.linalg.norm(np.diff(q, axis=1), axis=-1), axis=0)
-    vec_b = [_static_vector(sk, a, b, rest_rot, rest_tr) for a, b in zip(chain_b[:-1], chain_b[1:])]
+    vec_b = [_static_vector(sk, a, b, rest_rot, rest_tr) for a, b in pairwise(chain_b)]
     len_b = np.array([np.linalg.norm(v) for v in vec_b])
     tol_s, tol_b = 1e-6 * max(len_s.sum(), 1e-12), 1e-6 * max(len_b.sum(), 1e-12)
     nz_s = [k for k in range(len(len_s)) if len_s[k] > tol_s]
