@@ -356,3 +356,31 @@ def test_a_clip_without_legs_gets_one_clear_error(tmp_path, capsys):
         from rtedit.motion.kinematics import knee_flexion
         m = load(path)
         knee_flexion(m.skeleton, positions(m))
+
+
+def test_the_editor_opens_a_scrambled_rig_with_a_joint_map(mocap, tmp_path, monkeypatch):
+    """rtedit view --joint-map: the editor's session decomposes a rig whose names say nothing, and the
+    map is in what it saves (a project replays with it)."""
+    from rtedit.app.session import Session
+    from rtedit.cli import main as cli_main
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
+    text = clip_path(mocap, BANDAI_WALK).read_text()
+    names = re.findall(r"(?:ROOT|JOINT) (\w+)", text)
+    for i, n in enumerate(names):
+        text = re.sub(rf"\b(ROOT|JOINT) {n}\b", rf"\g<1> bone{i}", text)
+    path = tmp_path / "scrambled.bvh"
+    path.write_text(text)
+    truth = {role: f"bone{names.index(joint)}" for role, joint in
+             roles_of(load(clip_path(mocap, BANDAI_WALK)).skeleton).by_name().items()}
+    wrong = {**truth, "left_hip": truth["right_hip"], "right_hip": truth["left_hip"]}
+    s = Session(autosave=False)
+    assert s.open([str(path)], wrong)
+    s.wait()
+    assert s.results.model is not None and not s.errors
+    assert dict(s.settings.joint_map) == wrong
+    assert roles_of(s.state.inputs[0].data.skeleton).by_name()["left_hip"] == truth["right_hip"]
+    project = tmp_path / "p.json"
+    s.save_project(str(project))
+    s.close()
+    assert cli_main(["apply", str(project), "-o", str(tmp_path / "out.bvh")]) == 0  # replayed with the map
+    assert np.isfinite(load(tmp_path / "out.bvh").rotations).all()

@@ -23,7 +23,7 @@ import numpy as np
 
 from rtedit import pipeline
 from rtedit.edit.operations import Edit, Scale, Translate
-from rtedit.edit.settings import Decomposition, Settings
+from rtedit.edit.settings import Decomposition, Settings, with_joint_map
 from rtedit.edit.stack import EditStack
 from rtedit.edit.transfer import TransferSpec
 from rtedit.errors import RteditError
@@ -183,12 +183,14 @@ class Session:
     def open_files(self, paths: list[str], settings: Settings | None = None) -> bool:
         """Load files through the one loader and decompose them (an undoable step).
 
+        The settings' joint map (``--joint-map``) decides the skeletons' roles.
         On any error the open project stays as it was.
         """
+        joint_map = dict(settings.joint_map) if settings else {}
         loaded = []
         for p in paths:
             try:
-                loaded.append(pipeline.load_inputs([p])[0])
+                loaded.append(pipeline.load_inputs([p], joint_map)[0])
             except RteditError as e:
                 self.report(str(e))
                 return False
@@ -199,10 +201,15 @@ class Session:
         self._open(inputs, settings)
         return True
 
-    def open(self, paths: list[str]) -> bool:
-        """What the editor opens from a path list: one ``.json`` is a project, anything else motion files."""
+    def open(self, paths: list[str], joint_map: dict | None = None) -> bool:
+        """What the editor opens from a path list: one ``.json`` is a project, anything else motion files.
+
+        ``joint_map`` (role to joint name) applies to motion files; a project keeps its own.
+        """
         if len(paths) == 1 and paths[0].lower().endswith(".json"):
             return self.load_project(paths[0])
+        if joint_map:
+            return self.open_files(paths, with_joint_map(self._new_settings(), joint_map))
         return self.open_files(paths)
 
     def open_motions(self, motions: list, names: list[str], settings: Settings | None = None) -> None:
@@ -210,10 +217,14 @@ class Session:
         self._open(tuple(Input(None, n, m) for m, n in zip(motions, names)), settings)
 
     def _open(self, inputs: tuple, settings: Settings | None) -> None:
-        if settings is None:  # a new clip keeps the decomposition settings, not the old clip's edits
-            settings = Settings(decomposition=self.settings.decomposition, post=self.settings.post)
+        if settings is None:
+            settings = self._new_settings()
         self.apply(EditState(inputs=inputs, settings=settings))
         self._saved = _content(self.state)
+
+    def _new_settings(self) -> Settings:
+        """A new clip keeps the decomposition and post-processing settings, not the old clip's edits."""
+        return Settings(decomposition=self.settings.decomposition, post=self.settings.post)
 
     def swap_inputs(self) -> None:
         """Turn the transfer's direction: B becomes the base and A the style (undoable).

@@ -6,6 +6,7 @@ import os
 import sys
 
 from rtedit.cli import numbers
+from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.errors import RteditError
 
 
@@ -86,6 +87,7 @@ def add_view(sub) -> None:
     p = sub.add_parser("view", help="open the editor on motion files (two files: A, the base, and B, the style) "
                                     "or on a project (.json)")
     p.add_argument("files", nargs="+", metavar="FILE")
+    add_joint_map_option(p)
     p.set_defaults(run=run_view)
 
 
@@ -95,7 +97,7 @@ def run_view(args) -> int:
     from rtedit.app.runner import run
     from rtedit.app.session import Session
     session = Session()
-    if not session.open(args.files):
+    if not session.open(args.files, joint_map_from_args(args)):
         raise RteditError(session.errors[-1])
     run(session)
     return 0

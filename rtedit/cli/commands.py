@@ -3,6 +3,7 @@ heavy modules are imported inside ``run`` so start-up stays light."""
 
 from __future__ import annotations
 
+from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json
 
 
@@ -10,14 +11,11 @@ def add_info(sub) -> None:
     p = sub.add_parser("info", help="print what a motion file holds and flag problems")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object per file (a list)")
-    p.add_argument("--joint-map", metavar="MAP.json", default=None,
-                   help="JSON object from joint role to joint name, overriding the roles found by name and shape "
-                        "(the \"roles\" of --json are such a map)")
+    add_joint_map_option(p)
     p.set_defaults(run=run_info)
 
 
 def run_info(args) -> int:
-    from rtedit.cli.method_commands import joint_map_from_args
     from rtedit.io.describe import describe, format_description
     from rtedit.pipeline import load_inputs
     joint_map = joint_map_from_args(args)

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from rtedit.cli import numbers
+from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_warnings
 from rtedit.errors import RteditError
 
@@ -56,8 +57,7 @@ def add_render(sub) -> None:
                    help="draw the frame number and time in the bottom-left corner")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
-    p.add_argument("--joint-map", metavar="MAP.json", default=None,
-                   help="JSON object from joint role to joint name, overriding the roles found by name and shape")
+    add_joint_map_option(p)
     p.add_argument("--force", action="store_true")
     p.set_defaults(run=run_render)
 
@@ -95,7 +95,6 @@ def run_render(args) -> int:
     if kind == "mp4" and (size[0] % 2 or size[1] % 2):
         raise RteditError(f"--size {size[0]}x{size[1]}: MP4 (H.264, yuv420p) needs even width and height")
     check_output(args.output, force=args.force, inputs=tuple(args.inputs))
-    from rtedit.cli.method_commands import joint_map_from_args
     items, labels, model = _load(args.inputs, args.k, args.seed, args.components, joint_map_from_args(args))
     from rtedit.render.compose import FrameRenderer
     from rtedit.render.context import headless_context
