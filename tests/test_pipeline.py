@@ -70,7 +70,7 @@ CHANGES = {
     "post.filter": replace(BASE, post=PostOptions(filter=False)),
     "post.cutoff": replace(BASE, post=PostOptions(cutoff=2.0)),
     "post.bone_lengths": replace(BASE, post=PostOptions(bone_lengths=False)),
-    "post.foot_ik": replace(BASE, post=PostOptions(foot_ik=True)),
+    "post.foot_ik": replace(BASE, post=PostOptions(foot_ik=False)),
     "pure": replace(BASE, pure=True),
     # Left and right legs swapped: the time warp follows the other thigh.
     "joint_map": replace(BASE, joint_map=tuple(sorted(

@@ -35,7 +35,7 @@ def inputs(tmp_path):
 
 def test_replay_gives_the_edited_motion_computed_by_hand(inputs, tmp_path):
     settings = Settings(prepare=Preparation(facing="none"), decomposition=Decomposition(4, seed=1),
-                        post=PostOptions(filter=False, bone_lengths=False))
+                        post=PostOptions(filter=False, bone_lengths=False, foot_ik=False))
     records = [Scale(1, 3.0, (10, 80), fade=0.0), Translate(0, 1.5)]
     path = tmp_path / "proj" / "p.json"
     path.parent.mkdir()

@@ -45,7 +45,7 @@ def _check_result(base, result, tmp_path, min_share=0.2):
         if abs(fig["style"][key] - fig["base"][key]) < 2.0:
             # Base and style agree on this measure (a sneaky run bends its knees as much as the run):
             # the share of a sub-degree difference says nothing; the result must keep the figure.
-            assert abs(fig["result"][key] - fig["base"][key]) < 3.0, (key, fig)
+            assert abs(fig["result"][key] - fig["base"][key]) < 5.0, (key, fig)
             continue
         assert share >= min_share, (key, share, fig)
     return result.figures["moved_share"]
@@ -95,13 +95,16 @@ def test_style_timing_and_range(tmp_path):
     walk, sneak = generate("walk"), generate("sneak")
     r = transfer(walk, sneak, k=5, spec=TransferSpec(timing="style"))
     assert r.motion.n_frames == sneak.n_frames
-    ranged = transfer(walk, sneak, k=5, spec=TransferSpec(frames=(100, 250), fade=0.1),
-                       post=PostOptions(filter=False))
-    full = transfer(walk, sneak, k=5, post=PostOptions(filter=False))
-    p, base, f = positions(ranged.motion), positions(walk), positions(full.motion)
-    np.testing.assert_allclose(p[:100], base[:100], atol=1e-6 * height(walk))
-    np.testing.assert_allclose(p[250:], base[250:], atol=1e-6 * height(walk))
-    np.testing.assert_allclose(p[130:220], f[130:220], atol=1e-6 * height(walk))
+    base = positions(walk)
+    for foot_ik in (True, False):  # foot clean-up leaves the frames outside the range alone too
+        ranged = transfer(walk, sneak, k=5, spec=TransferSpec(frames=(100, 250), fade=0.1),
+                          post=PostOptions(filter=False, foot_ik=foot_ik))
+        p = positions(ranged.motion)
+        np.testing.assert_allclose(p[:100], base[:100], atol=1e-6 * height(walk))
+        np.testing.assert_allclose(p[250:], base[250:], atol=1e-6 * height(walk))
+    # Inside the range, the transfer is the whole clip's (clean-up, which looks at whole contacts, off).
+    full = transfer(walk, sneak, k=5, post=PostOptions(filter=False, foot_ik=False))
+    np.testing.assert_allclose(p[130:220], positions(full.motion)[130:220], atol=1e-6 * height(walk))
 
 
 def test_amount_is_the_interpolation_continuum():

@@ -9,6 +9,7 @@ import argparse
 from pathlib import Path
 
 from rtedit.cli import numbers
+from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json, print_warnings
 from rtedit.errors import RteditError
 from rtedit.motion.representations import REPRESENTATIONS
@@ -31,26 +32,27 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
     add_joint_map_option(p)
 
 
-def add_joint_map_option(p) -> None:
-    p.add_argument("--joint-map", metavar="MAP.json", default=None,
-                   help="JSON object from joint role to joint name (left_hip, left_knee, left_ankle, pelvis, "
-                        "head, ...), overriding the roles found by name and shape; see rtedit info --json")
-
-
-def joint_map_from_args(args) -> dict:
-    """The ``--joint-map`` file's contents, or an empty map."""
-    path = getattr(args, "joint_map", None)
-    if not path:
-        return {}
-    from rtedit.motion.roles import read_joint_map
-    return read_joint_map(path)
+def feet_text(report: dict) -> str:
+    """One line on the feet: slide before and after clean-up (or that it was off), ground and knees."""
+    slide = {k: report[f"foot_slide_{k}"]["cm_per_s"] for k in ("base", "before", "after")}
+    feet = report["feet"]
+    if report["foot_clean_up"]:
+        text = f"foot slide {slide['before']:.1f} cm/s before clean-up, {slide['after']:.1f} after"
+    else:
+        text = f"foot slide {slide['after']:.1f} cm/s (clean-up off)"
+    cm = slide["after"] / report["foot_slide_after"]["units_per_s"] if report["foot_slide_after"]["units_per_s"] else None
+    ground = f"{round(feet['lowest'] * cm, 1) + 0.0:+.1f} cm" if cm else f"{feet['lowest']:+.3g} units"
+    return (f"{text} (base {slide['base']:.1f}); lowest foot {ground} from the base's ground; "
+            f"fastest knee {feet['knee_speed']:.0f} deg/s (base {feet['knee_speed_base']:.0f})")
 
 
 def _post_options(p) -> None:
     p.add_argument("--no-filter", action="store_true", help="no low-pass filter")
     p.add_argument("--cutoff", type=numbers.number("cutoff"), default=6.0, metavar="HZ",
                    help="low-pass cutoff, below half the frame rate (default 6 Hz)")
-    p.add_argument("--foot-ik", action="store_true", help="pin the feet during the base's contacts")
+    p.add_argument("--foot-ik", action=argparse.BooleanOptionalAction, default=True,
+                   help="foot clean-up: pin the feet during the base's contacts and keep them above its ground "
+                        "(on by default; --no-foot-ik turns it off)")
     p.add_argument("--pure", action="store_true", help="the paper's pure reconstruction (drop the PCA residual)")
 
 
@@ -59,7 +61,7 @@ def settings_from_args(args, *, ranges=(), transfer=None):
     from rtedit.edit.postprocess import PostOptions
     from rtedit.edit.settings import Decomposition, Preparation, Settings
     post = PostOptions(filter=not getattr(args, "no_filter", False), cutoff=getattr(args, "cutoff", 6.0),
-                       foot_ik=getattr(args, "foot_ik", False))
+                       foot_ik=getattr(args, "foot_ik", True))
     settings = Settings(
         prepare=Preparation(facing=args.facing, drop_rest_pose=not args.keep_rest_pose,
                             retarget=not args.no_retarget, frames=tuple(ranges),
@@ -207,8 +209,7 @@ def run_transfer(args) -> int:
               f"{rep['result'][key]:6.1f} deg  ({100 * rep['moved_share'][key]:.0f} % of the way)")
     print(f"  bone length error {100 * rep['bone_length_error_before']:.2f} % before, "
           f"{100 * rep['bone_length_error_after']:.4f} % after")
-    print(f"  foot slide {rep['foot_slide_before']['cm_per_s']:.1f} cm/s before clean-up, "
-          f"{rep['foot_slide_after']['cm_per_s']:.1f} cm/s after (base {rep['foot_slide_base']['cm_per_s']:.1f})")
+    print("  " + feet_text(rep))
     print(f"written to {args.output}")
     return 0
 

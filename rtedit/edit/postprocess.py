@@ -2,8 +2,9 @@
 back from edited joint positions to a Motion in the file's own frame.
 
 Order: put back the base's horizontal root path; low-pass filter
-(zero-phase Butterworth); restore bone lengths; optionally pin the feet
-during the base's contacts with two-joint IK; fit joint rotations (points
+(zero-phase Butterworth); restore bone lengths; foot clean-up (on unless
+turned off): pin the feet during the base's contacts and keep them above
+the base's ground with two-joint IK; fit joint rotations (points
 inverse, twist from the base); turn back to the base's facing; put back
 frames that preparation left out (a CMU reference pose), unchanged.
 """
@@ -15,12 +16,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtedit.motion import facing as facing_mod
-from rtedit.motion.contacts import SIDES, foot_contacts, foot_slide
+from rtedit.edit.foot_cleanup import clean_feet
+from rtedit.motion.contacts import foot_contacts, foot_quality, foot_slide
 from rtedit.motion.filtering import lowpass
 from rtedit.motion.kinematics import body_path, bone_lengths, positions, restore_bone_lengths, rigid_bones
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion.points_inverse import rotations_from_positions
-from rtedit.motion.roles import roles_of
 
 
 @dataclass(frozen=True)
@@ -36,73 +37,14 @@ class PostOptions:
     bone_lengths : bool
         Restore the skeleton's bone lengths (point data).
     foot_ik : bool
-        Pin the feet during the base's contacts.
+        Foot clean-up (on by default): pin the feet during the base's
+        contacts and keep them above its ground.
     """
 
     filter: bool = True
     cutoff: float = 6.0
     bone_lengths: bool = True
-    foot_ik: bool = False
-
-
-def _two_bone(hip, knee, ankle, target, l1, l2):
-    """New knee positions reaching ``target``, the knee kept on its side of the hip-target line."""
-    d_vec = target - hip
-    d = np.linalg.norm(d_vec, axis=-1, keepdims=True)
-    u = d_vec / np.maximum(d, 1e-12)
-    d = np.clip(d, abs(l1 - l2) + 1e-9, 0.9999 * (l1 + l2))
-    pole = knee - hip
-    pole = pole - np.sum(pole * u, -1, keepdims=True) * u
-    pole /= np.maximum(np.linalg.norm(pole, axis=-1, keepdims=True), 1e-12)
-    cos_a = (l1 ** 2 + d ** 2 - l2 ** 2) / (2 * l1 * d)
-    a = np.arccos(np.clip(cos_a, -1, 1))
-    return hip + l1 * (np.cos(a) * u + np.sin(a) * pole), hip + d * u
-
-
-def pin_feet(skeleton, points: np.ndarray, contacts: dict[str, np.ndarray], fps: float,
-             blend_s: float = 0.1) -> np.ndarray:
-    """Hold each foot still during its contacts by two-joint IK on the leg.
-
-    Each contact segment's ankle is pinned at its mean position over the
-    segment; the IK weight ramps in and out over ``blend_s`` seconds.
-
-    Parameters
-    ----------
-    points : ndarray of shape (n_frames, n_joints, 3)
-
-    Returns
-    -------
-    ndarray of the same shape
-    """
-    out = points.copy()
-    ramp = max(1, int(round(blend_s * fps)))
-    for side in SIDES:
-        hip, knee, ankle = roles_of(skeleton, points[0]).require(
-            *(f"{side.lower()}_{p}" for p in ("hip", "knee", "ankle")), purpose="to pin the feet (--foot-ik)")
-        c = contacts[side]
-        if not c.any():
-            continue
-        target = points[:, ankle].copy()
-        edges = np.flatnonzero(np.diff(np.r_[0, c.astype(int), 0]))
-        for s, e in zip(edges[::2], edges[1::2]):
-            target[s:e] = points[s:e, ankle].mean(axis=0)
-            # Outside the contact, ramp from the pinned position back to the free foot.
-            target[max(0, s - ramp):s] = target[s]
-            target[e:e + ramp] = target[e - 1]
-        on = np.flatnonzero(c)
-        frames = np.arange(c.size)
-        nearest = np.clip(np.searchsorted(on, frames), 1, on.size - 1) if on.size > 1 else np.zeros_like(frames)
-        distance = np.minimum(np.abs(frames - on[nearest]), np.abs(frames - on[np.maximum(nearest - 1, 0)]))
-        weight = np.where(distance <= ramp, 0.5 + 0.5 * np.cos(np.pi * distance / (ramp + 1)), 0.0)
-        goal = points[:, ankle] + weight[:, None] * (target - points[:, ankle])
-        l1 = np.linalg.norm(skeleton.offsets[knee])
-        l2 = np.linalg.norm(skeleton.offsets[ankle])
-        new_knee, new_ankle = _two_bone(points[:, hip], points[:, knee], points[:, ankle], goal, l1, l2)
-        shift = new_ankle - points[:, ankle]
-        out[:, knee] = new_knee
-        for j in [ankle] + skeleton.descendants(ankle):
-            out[:, j] = points[:, j] + shift
-    return out
+    foot_ik: bool = True
 
 
 def bone_length_error(skeleton, points: np.ndarray) -> float:
@@ -151,10 +93,12 @@ def finish(points: np.ndarray, reference: Motion, options: PostOptions, *,
         points = restore_bone_lengths(sk, points)
     report["foot_slide_before"] = foot_slide(sk, points, fps, contacts)
     if options.foot_ik:
-        points = pin_feet(sk, points, contacts, fps)
+        points = clean_feet(sk, points, base_points, contacts, fps)
     motion = rotations_from_positions(points, reference)
     final = positions(motion)
     report["foot_slide_after"] = foot_slide(sk, final, fps, contacts)
+    report["foot_clean_up"] = options.foot_ik
+    report["feet"] = foot_quality(sk, base_points, final, fps)
     report["bone_length_error_after"] = bone_length_error(sk, final)
     return Finished(motion, final, report)
 

@@ -71,3 +71,50 @@ def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
     metres_per_unit = ASSUMED_BODY_HEIGHT_M / body_height(skeleton, global_positions)
     return {"units_per_s": per_s, "cm_per_s": 100.0 * per_s * metres_per_unit,
             "leg_per_s": per_s / leg_length(skeleton), "contact_s": time}
+
+
+def knee_speed(skeleton: Skeleton, global_positions: np.ndarray, fps: float) -> np.ndarray:
+    """Angular speed of each knee's flexion, degrees per second, shape (n_frames - 1, 2) (left, right)."""
+    from rtedit.motion.kinematics import joint_angle
+    roles = roles_of(skeleton, global_positions[0])
+    angles = [joint_angle(global_positions, *roles.require(*(f"{s}_{p}" for p in ("hip", "knee", "ankle")),
+                                                           purpose="to measure knee speed"))
+              for s in ("left", "right")]
+    return np.abs(np.diff(np.stack(angles, axis=-1), axis=0)) * fps
+
+
+def foot_quality(skeleton: Skeleton, base: np.ndarray, result: np.ndarray, fps: float) -> dict:
+    """How well a result's feet keep the base's: slide, ground and knee speed against their limits.
+
+    The limits are the ones a clean result keeps: foot slide (mean horizontal
+    ankle speed during the base's contacts) at most 1.5 times the base's plus
+    0.5 % of body height per second; no foot joint below the base's ground
+    (its lowest foot point); no knee faster than 1.1 times the base's fastest.
+
+    Parameters
+    ----------
+    base, result : ndarray of shape (n_frames, n_joints, 3)
+        Global positions on the same frames and skeleton.
+
+    Returns
+    -------
+    dict
+        ``slide``, ``slide_base``, ``slide_limit`` (file units per second),
+        ``lowest`` (the result's lowest foot point above the ground, file
+        units; negative below), ``knee_speed``, ``knee_speed_base``,
+        ``knee_speed_limit`` (degrees per second) and ``ok``.
+    """
+    h = body_height(skeleton, base)
+    contacts = foot_contacts(skeleton, base, fps)
+    slide_base = foot_slide(skeleton, base, fps, contacts)["units_per_s"]
+    slide = foot_slide(skeleton, result, fps, contacts)["units_per_s"]
+    roles = roles_of(skeleton, base[0])
+    feet = [k for s in ("left", "right")
+            for j in roles.require(f"{s}_ankle", purpose="to find the feet") for k in [j] + skeleton.descendants(j)]
+    lowest = float(result[:, feet, 1].min() - base[:, feet, 1].min())
+    knee, knee_base = knee_speed(skeleton, result, fps).max(), knee_speed(skeleton, base, fps).max()
+    out = {"slide": slide, "slide_base": slide_base, "slide_limit": 1.5 * slide_base + 0.005 * h,
+           "lowest": lowest, "knee_speed": float(knee), "knee_speed_base": float(knee_base),
+           "knee_speed_limit": 1.1 * float(knee_base)}
+    out["ok"] = bool(slide <= out["slide_limit"] and lowest >= -1e-6 * h and knee <= out["knee_speed_limit"])
+    return out
