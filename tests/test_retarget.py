@@ -87,14 +87,34 @@ def test_bone_directions_follow_the_source_on_every_frame(mocap, tmp_path, sourc
     assert errors[worst] <= MAX_DEG, (worst, errors)
 
 
-def test_prepare_retargets_other_skeletons_and_copies_the_same_topology(mocap):
-    base, bandai, xia = clip(mocap, CMU), clip(mocap, BANDAI), clip(mocap, XIA)
+def test_prepare_retargets_other_skeletons_and_copies_the_same_rest_pose(mocap):
+    base, bandai, run = clip(mocap, CMU), clip(mocap, BANDAI), clip(mocap, "cmu/35_17.bvh")
     moved = retarget(bandai, base)
     assert moved.skeleton is base.skeleton
     assert max(direction_errors(bandai, moved).values()) <= MAX_DEG
-    copied = retarget(xia, base)  # same joint names and tree: rotations copied, as before roles existed
+    copied = retarget(run, base)  # the same subject's skeleton: rotations copied, exactly
     assert copied.skeleton is base.skeleton
-    np.testing.assert_array_equal(copied.rotations, xia.rotations)
+    np.testing.assert_array_equal(copied.rotations, run.rotations)
+
+
+@pytest.mark.parametrize("source", [XIA, "cmu/139_33_first600.bvh", "cmu/09_01.bvh"])
+def test_same_names_and_tree_but_other_rest_bones_go_through_roles(mocap, source):
+    """Xia and other CMU subjects share 35_01's joint names and tree, but their rest bones point up to
+    12 degrees apart: copied rotations would turn a clavicle by as much."""
+    base, src = clip(mocap, CMU), clip(mocap, source)
+    assert base.skeleton.same_topology(src.skeleton) is None
+    offsets = np.broadcast_to(base.skeleton.offsets, src.translations.shape).copy()
+    offsets[:, 0] = src.translations[:, 0]
+    copied = src.replace(skeleton=base.skeleton, translations=offsets)
+    assert max(direction_errors(src, copied).values()) > 5.0  # what copying rotations onto 35_01's bones did
+    moved = retarget(src, base)
+    errors = direction_errors(src, moved)
+    assert max(errors.values()) <= MAX_DEG, errors
+    roles = set(roles_of(base.skeleton).joints.values())
+    fingers = [j for j in range(base.skeleton.n_joints) if "Thumb" in base.skeleton.names[j]]
+    assert fingers and not set(fingers) & roles
+    same = np.abs(np.sum(moved.rotations[:, fingers] * src.rotations[:, fingers], axis=-1))  # q and -q alike
+    np.testing.assert_allclose(same, 1.0, atol=1e-9)  # their own rotations kept
 
 
 @pytest.mark.parametrize("source,base", [(BANDAI, CMU), (CMU, BANDAI)], ids=["bandai-to-cmu", "cmu-to-bandai"])

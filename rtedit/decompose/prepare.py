@@ -21,7 +21,7 @@ from rtedit.motion import facing as facing_mod
 from rtedit.motion.checks import leading_rest_pose
 from rtedit.motion.contacts import leg_length
 from rtedit.motion.motion import Motion, concatenate
-from rtedit.motion.retarget import retarget_by_roles
+from rtedit.motion.retarget import rest_direction_gap, retarget_by_roles
 from rtedit.motion import representations
 
 TURNING_CLIP_DEG = 90.0  # a clip whose heading spans more than this is turned frame by frame
@@ -55,13 +55,19 @@ class PreparedClip:
     per_frame_facing: bool
 
 
+REST_DIRECTION_TOLERANCE = 1.0
+"""Degrees between two skeletons' rest bones below which copying rotations keeps the bones' directions."""
+
+
 def retarget(motion: Motion, base: Motion) -> Motion:
     """``motion`` on ``base``'s skeleton.
 
-    On a skeleton of the same topology (joint names and tree) the joint
-    rotations are copied and the root path is scaled by the ratio of leg
-    lengths so that the feet keep their contact with the ground. On another
-    skeleton the motion is retargeted through joint roles
+    On a skeleton of the same topology (joint names and tree) whose rest
+    bones point the same way (within :data:`REST_DIRECTION_TOLERANCE`) the
+    joint rotations are copied and the root path is scaled by the ratio of
+    leg lengths so that the feet keep their contact with the ground. On
+    another skeleton, or one whose rest bones point otherwise (two CMU
+    subjects: up to 12 degrees), the motion is retargeted through joint roles
     (:func:`rtedit.motion.retarget.retarget_by_roles`): each role bone points
     as the source's, the pelvis's path is scaled by the ratio of leg lengths.
 
@@ -72,6 +78,8 @@ def retarget(motion: Motion, base: Motion) -> Motion:
     """
     if base.skeleton.same_topology(motion.skeleton) is not None:
         return retarget_by_roles(motion, base)
+    if rest_direction_gap(base.skeleton, motion.skeleton) > REST_DIRECTION_TOLERANCE:
+        return retarget_by_roles(motion, base, keep_source_rotations=True)
     scale = leg_length(base.skeleton) / leg_length(motion.skeleton)
     tr = np.broadcast_to(base.skeleton.offsets, motion.translations.shape).copy()
     has_pos = base.skeleton.has_position

@@ -318,7 +318,21 @@ def _spine(src: _Clip, base: _Clip, rest_rot: np.ndarray, rest_tr: np.ndarray) -
     return out
 
 
-def retarget_by_roles(motion: Motion, base: Motion) -> Motion:
+def rest_direction_gap(a: Skeleton, b: Skeleton) -> float:
+    """Largest angle in degrees between the rest directions of the same bone in two skeletons of one topology.
+
+    Two CMU subjects share names and tree, but their rest bones point up to
+    12 degrees apart (a clavicle): copying local rotations between them turns
+    those bones by as much.
+    """
+    la, lb = np.linalg.norm(a.offsets, axis=-1), np.linalg.norm(b.offsets, axis=-1)
+    ok = (la > 1e-9) & (lb > 1e-9)
+    ok[0] = False
+    cos = np.sum(a.offsets[ok] * b.offsets[ok], axis=-1) / (la[ok] * lb[ok])
+    return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).max()) if ok.any() else 0.0
+
+
+def retarget_by_roles(motion: Motion, base: Motion, *, keep_source_rotations: bool = False) -> Motion:
     """``motion`` on ``base``'s skeleton, bone directions matched through joint roles.
 
     Parameters
@@ -328,6 +342,10 @@ def retarget_by_roles(motion: Motion, base: Motion) -> Motion:
     base : Motion
         A clip on the target skeleton: its skeleton, its mean rotations for
         joints without a counterpart and its axes for the reference pose.
+    keep_source_rotations : bool
+        For two skeletons of the same topology: joints below every matched
+        role joint (fingers, thumbs, toe ends) take the source's own local
+        rotations instead of the base's mean.
 
     Returns
     -------
@@ -379,6 +397,12 @@ def retarget_by_roles(motion: Motion, base: Motion) -> Motion:
             rel = quat.mul(quat.conjugate(src.rot[:, src.j(parent)]), src.rot[:, src.j(leaf)])
             leaves[dst.j(leaf)] = (dst.j(parent), quat.mul(quat.mul(quat.conjugate(m), rel), m))
 
+    # Joints between two role joints hold the reference pose the role bones were matched through;
+    # only those below every role joint (fingers, toe and head ends) may keep the source's own rotations.
+    matched = set(world) | set(leaves)
+    own = np.zeros(n_joints, dtype=bool)
+    if keep_source_rotations:
+        own = np.array([not any(d in matched for d in sk.descendants(j)) for j in range(n_joints)])
     g = np.empty((n, n_joints, 4))
     rot = np.empty((n, n_joints, 4))
     for j in range(n_joints):
@@ -392,7 +416,7 @@ def retarget_by_roles(motion: Motion, base: Motion) -> Motion:
         elif j in leaves:
             g[:, j] = quat.mul(g[:, leaves[j][0]], leaves[j][1])
         else:
-            g[:, j] = quat.mul(parent_rot, rest_rot[j])
+            g[:, j] = quat.mul(parent_rot, motion.rotations[:, j] if own[j] else rest_rot[j])
         rot[:, j] = quat.mul(quat.conjugate(parent_rot), g[:, j])
     rot = quat.make_continuous(quat.normalize(rot))
 
