@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -23,12 +24,16 @@ from rtedit.motion.kinematics import height
 from rtedit.synth import generate
 
 
-def wait_processed(ctx, app, frames=600):
-    for _ in range(frames):
+def wait_processed(ctx, app, seconds: float = 40.0) -> None:
+    """Let frames run until the worker's result for the current state is drawn (wall clock: a busy
+    machine draws fewer frames per second); a clear failure when it never comes."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
         ctx.yield_(1)
         if app.session.processed_is_current and not app.session.working and "main_pixels" in app.probe:
-            return True
-    return False
+            return
+    raise AssertionError(f"the editor's worker did not finish in {seconds:.0f} s (busy: {app.session.busy!r}, "
+                         f"errors: {app.session.errors[-1:]})")
 
 
 def show(ctx, window: str) -> None:
