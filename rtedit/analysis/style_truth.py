@@ -211,6 +211,12 @@ def lean_and_knee(motion: Motion) -> dict:
             "knee": float(knee_flexion(motion.skeleton, p).mean())}
 
 
+def moved_share(result: float, base: float, truth: float) -> float:
+    """``(result - base) / (truth - base)`` of one figure: 1 at the truth, negative the other way, NaN if equal."""
+    gap = truth - base
+    return float((result - base) / gap) if gap != 0 else float("nan")
+
+
 def kept(base: Motion, result: Motion) -> dict:
     """Whether a result keeps the base's frame count, path and foot contacts.
 
@@ -272,11 +278,12 @@ def evaluate(base: Motion, truth: Motion, walk_style: Motion, walk_neutral: Moti
     Returns
     -------
     dict
-        ``base``, ``truth`` (``{"lean", "knee"}``), ``baseline``
+        ``base``, ``truth``, ``walk_style``, ``walk_neutral`` (each
+        :func:`lean_and_knee`), ``baseline``
         (``{"share", "phase_share", "bin_shares"}``) and ``ways``: per name,
         ``None`` or ``{"share", "phase_share", "bin_shares", "lean", "knee",
-        "toward"`` (lean and knee each moved toward the truth's, dict of
-        bool) ``, "kept"`` (:func:`kept`) ``}``.
+        "moved"`` (:func:`moved_share` of lean and knee) ``, "toward"`` (each
+        moved the truth's way, dict of bool) ``, "kept"`` (:func:`kept`) ``}``.
     """
     joints = body_joints(base)
     d_base, d_truth = descriptor(base, joints), descriptor(truth, joints)
@@ -287,6 +294,7 @@ def evaluate(base: Motion, truth: Motion, walk_style: Motion, walk_neutral: Moti
     lk_base, lk_truth = lean_and_knee(base), lean_and_knee(truth)
     p_line = baseline(p_base, d_ws, d_wn)
     out = {"base": lk_base, "truth": lk_truth,
+           "walk_style": lean_and_knee(walk_style), "walk_neutral": lean_and_knee(walk_neutral),
            "baseline": {"share": share(baseline(d_base, d_ws, d_wn), d_base, d_truth),
                         "phase_share": share(p_line, p_base, p_truth),
                         "bin_shares": bin_shares(p_line, p_base, p_truth)},
@@ -298,12 +306,14 @@ def evaluate(base: Motion, truth: Motion, walk_style: Motion, walk_neutral: Moti
         # The result keeps the base's timing: its phase is the base's.
         p_res = phase_descriptors(result, n_bins, joints, base_phase if result.n_frames == base.n_frames else None)
         lk = lean_and_knee(result)
+        moved = {k: moved_share(lk[k], lk_base[k], lk_truth[k]) for k in ("lean", "knee")}
         out["ways"][name] = {
             "share": share(descriptor(result, joints), d_base, d_truth),
             "phase_share": share(p_res, p_base, p_truth),
             "bin_shares": bin_shares(p_res, p_base, p_truth),
             **lk,
-            "toward": {k: abs(lk[k] - lk_truth[k]) < abs(lk_base[k] - lk_truth[k]) for k in ("lean", "knee")},
+            "moved": moved,
+            "toward": {k: bool(moved[k] > 0) for k in ("lean", "knee")},
             "kept": kept(base, result)}
     return out
 
