@@ -20,7 +20,8 @@ from rtedit.app.runner import run
 from rtedit.app.session import Session
 from rtedit.cli.app_commands import demo_session
 from rtedit.io.bvh_writer import write_bvh
-from rtedit.motion.kinematics import height
+from rtedit.motion.kinematics import body_path, height
+from rtedit.render.tracks import ground_root
 from rtedit.synth import generate
 
 
@@ -81,8 +82,18 @@ def scenario_weight(ctx, app, out):
     i = int(round(t))
     model = s.results.model
     x = model.mean_ + model.mixing_ @ (w * preview.sources[i]) + (model.data_.x - model.reconstruction())[i]
-    root = model.data_.reference.root_positions[i] * np.array([1, 0, 1])
-    expected = x.reshape(-1, 3) + root + preview.offset
+    ref = model.data_.reference
+    root = body_path(ref)[i] * np.array([1, 0, 1])  # the pelvis's path, whichever joint carries it
+    points = x.reshape(-1, 3)
+    ground = ground_root(ref.skeleton)  # a game rig's ground root: a marker, not a point of the body
+    if ground is not None:
+        points = np.delete(points, list(ref.skeleton.body_joints).index(ground), axis=0)
+    # Turned back to the file's facing about the prepared clip's first root position, then placed in its lane.
+    clip = model.data_.clips[0]
+    a = -float(np.broadcast_to(clip.turned_by, (clip.motion.n_frames,))[i])
+    pivot = clip.motion.root_positions[0]
+    turn = np.array([[np.cos(a), 0.0, -np.sin(a)], [0.0, 1.0, 0.0], [np.sin(a), 0.0, np.cos(a)]])
+    expected = (points + root - pivot) @ turn + pivot + preview.offset
     out["independent_error"] = float(np.abs(gpu - expected).max() / h) if abs(t - i) < 1e-9 else None
     wait_processed(ctx, app)
     ctx.yield_(3)

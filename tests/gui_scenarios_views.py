@@ -14,11 +14,12 @@ from pathlib import Path
 import numpy as np
 from imgui_bundle import imgui
 
-from gui_scenarios import settle, show, wait_processed
+from gui_scenarios import scenario_weight, settle, show, wait_processed
 
 MOCAP = Path(os.environ.get("RTEDIT_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data")) \
     / "mocap"
 XIA = ("xia/neutral_01_000.bvh", "xia/depressed_13_000.bvh")
+BANDAI = ("bandai/dataset-1_walk_normal_001.bvh", "bandai/dataset-1_walk_old_001.bvh")
 
 
 def make_session(name, workdir):
@@ -33,12 +34,12 @@ def make_session(name, workdir):
         s._submit("held", s.held.wait, lambda _: None)
         s.open_motions([generate("walk", cycles=3), generate("sneak", cycles=3)], ["walk", "sneak"])
         return s
-    if name != "lane":
+    if name not in ("lane", "game_rig"):
         return demo_session()
     from rtedit.app.session import Session
     from rtedit.edit.transfer import TransferSpec
     s = Session(autosave=False)
-    s.open_files([str(MOCAP / p) for p in XIA])
+    s.open_files([str(MOCAP / p) for p in (BANDAI if name == "game_rig" else XIA)])
     s.wait(120)
     s.set_transfer(TransferSpec())
     s.wait(120)
@@ -232,3 +233,8 @@ def scenario_late(ctx, app, out):
     view, cam, size = _view(app)
     out["size"] = list(size)
     out["boxes"] = [_screen_box(tr, cam, size) for tr in view.tracks]
+
+
+# The style weight to zero on a game rig (Bandai: a ground root, rest bones along X): the live preview's
+# GPU positions equal the CPU's, the pixels change.
+scenario_game_rig = scenario_weight

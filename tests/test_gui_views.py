@@ -99,3 +99,13 @@ def test_a_result_that_comes_after_the_window_is_framed_too(display, workdir, tm
     w, h = r["size"]
     for left, top, right, bottom in r["boxes"]:
         assert 0 < left and right < w and 0 < top and bottom < h, (r["boxes"], r["size"])
+
+
+def test_a_game_rig_previews_live_on_the_gpu_as_on_the_cpu(display, workdir, tmp_path, mocap):
+    """Bandai's walks (ground root, rest bones along X) in the editor: the style weight to zero changes the
+    pixels, and the GPU's positions of the live preview are the CPU's (the ground root's marker aside)."""
+    clip_path(mocap, "bandai/dataset-1_walk_old_001.bvh")
+    r = scenario("views.game_rig", display, workdir, tmp_path)
+    assert r["weight_after"] == 0.0
+    assert r["gpu_cpu_error"] <= 1e-4 and r["independent_error"] <= 1e-4
+    assert r["bbox_changed_share"] > 0.02

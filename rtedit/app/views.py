@@ -115,6 +115,8 @@ class ViewTargets:
         if preview is not None:
             t = min(time * preview.fps, preview.n_frames - 1)
             preview.set_frame(t)
-            probe["preview_gpu"] = self.renderer.capture(preview.layer.recon)
+            gpu = self.renderer.capture(preview.layer.recon)
+            root = getattr(preview.layer, "ground_root", None)  # a game rig's ground marker, not the body
+            probe["preview_gpu"] = gpu if root is None else np.delete(gpu, root, axis=0)
             probe["preview_cpu"] = preview.positions_at(t)
             probe["screen_result"] = views[0].camera_now.project(probe["preview_gpu"], *fr.size)
