@@ -1,0 +1,5 @@
+"""Face rigs (numeric core, no GL): the built-in ICT face, marker layouts, the marker-to-mesh map."""
+
+from rtedit.face.ict import FaceMesh, load_default_face, load_face
+
+__all__ = ["FaceMesh", "load_default_face", "load_face"]
