@@ -326,10 +326,14 @@ def _transfer(value) -> TransferSpec:
         raise SettingsError(f"transfer.components must be 'auto' or a list of component numbers (from 0), "
                             f"not {_shown(components)}", ("transfer", "components"))
     for k, kinds, what in (("align_dof", (str,), "str"), ("timing", (str,), "str"), ("amount", (int, float), "float"),
-                           ("fade", (int, float), "float"), ("band", (int,), "int or null")):
+                           ("fade", (int, float), "float"), ("band", (int,), "int or null"),
+                           ("style_model", (str,), "str or null")):
         v = d.get(k)
         if v is not None and (not isinstance(v, kinds) or isinstance(v, bool)):
             raise SettingsError(f"transfer.{k} must be {what}, not {_shown(v)}", ("transfer", k))
+    if "neutral" in d and not isinstance(d["neutral"], bool):
+        raise SettingsError(f"transfer.neutral must be true or false, not {_shown(d['neutral'])}",
+                            ("transfer", "neutral"))
     if d.get("frames") is not None:
         d["frames"] = _range(d["frames"], ("transfer", "frames"), optional=False)
     return TransferSpec.from_dict(d)
@@ -349,6 +353,14 @@ def _check_transfer(t: TransferSpec) -> None:
                             ("transfer", "timing"))
     if not (_finite(t.fade) and 0 <= t.fade <= MAX_FADE):
         raise SettingsError(f"transfer.fade must be 0 to {MAX_FADE:g} seconds, not {t.fade!r}", ("transfer", "fade"))
+    if t.neutral and t.style_model is not None:
+        raise SettingsError("transfer.neutral and transfer.style_model exclude each other: a style is learned from "
+                            "a neutral or read from a file", ("transfer", "style_model"))
+    if t.learned and t.timing != "base":
+        raise SettingsError("transfer.timing must be 'base' for a learned style (its style clip may be of another "
+                            "content)", ("transfer", "timing"))
+    if t.style_model is not None and not t.style_model:
+        raise SettingsError("transfer.style_model must name a file or be null", ("transfer", "style_model"))
     if t.band is not None and not (isinstance(t.band, int) and 1 <= t.band <= MAX_BAND):
         raise SettingsError(f"transfer.band must be a whole number of frames from 1 to {MAX_BAND} or null, "
                             f"not {t.band!r}", ("transfer", "band"))

@@ -47,6 +47,13 @@ class TransferSpec:
         Cross-fade at the range's ends, seconds.
     band : int or None
         DTW window half-width in frames.
+    neutral : bool
+        A learned style (:mod:`rtedit.edit.style_model`): the third input
+        is a neutral clip of the style clip's content; the style is learned
+        from the two and given to the base (of any content) by projection.
+    style_model : str or None
+        A learned style read from this file (``rtedit-style/1``) and given
+        to the base, the only input.
 
     Post-processing and the pure reconstruction are settings of every
     result, not of the transfer alone (:class:`rtedit.edit.settings.Settings`).
@@ -59,6 +66,13 @@ class TransferSpec:
     amount: float = 1.0
     fade: float = 0.2
     band: int | None = None
+    neutral: bool = False
+    style_model: str | None = None
+
+    @property
+    def learned(self) -> bool:
+        """The style is a learned one (from a neutral or a style file), given by projection."""
+        return self.neutral or self.style_model is not None
 
     def to_dict(self) -> dict:
         d = asdict(self)
