@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from rtedit.decompose import MotionICA
@@ -28,6 +28,7 @@ from rtedit.edit.project import Project
 from rtedit.edit.result import clip_result
 from rtedit.edit.settings import Settings
 from rtedit.edit.stack import EditResult, EditStack
+from rtedit.edit.style_model import StyleModel, give_style, load_style, project_base
 from rtedit.edit.transfer import TransferResult, stylise
 from rtedit.errors import MotionError, RteditError
 from rtedit.io import load
@@ -46,10 +47,13 @@ class Fitted:
     warnings : tuple of str
         FastICA's recoverable problems (non-convergence and what was done),
         for the caller to show.
+    style : StyleModel or None
+        For a learned style: ``model`` with its style components.
     """
 
     model: MotionICA
     warnings: tuple = ()
+    style: StyleModel | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,6 +114,8 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     """
     dec, prep = settings.decomposition, settings.prepare
     bind_joint_map(data, settings)
+    if settings.transfer is not None and settings.transfer.neutral:
+        data, names, prep = _style_inputs(data, names, prep)
     if data and all(isinstance(d, Motion) for d in data):
         data = [_tiled(d, n, names[i] if names else f"input {i + 1}")
                 for i, (d, n) in enumerate(zip(data, prep.loops_for(len(data))))]
@@ -122,6 +128,14 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
         raise RteditError("particle motions cannot be joined: particles of two simulations do not correspond "
                           "(decompose one at a time)")
     raise RteditError("only skeletal motions can be joined; decompose one marker file at a time")
+
+
+def _style_inputs(data: list, names: tuple | None, prep):
+    """A style learned from a neutral: the neutral (third input) joined with the style (second), untiled."""
+    if len(data) != 3:
+        raise EditError(f"a style learned from a neutral needs three inputs (base, style, neutral), not {len(data)}")
+    frames = prep.frames_for(3)
+    return [data[2], data[1]], names and (names[2], names[1]), replace(prep, frames=(frames[2], frames[1]), loops=())
 
 
 def _tiled(motion: Motion, cycles: int, name: str) -> Motion:
@@ -141,18 +155,22 @@ def decompose(data: list, settings: Settings, names: tuple | None = None) -> Fit
     names : tuple of str, optional
         One per input (shown in figures and the editor).
     """
-    dec = settings.decomposition
+    dec, spec = settings.decomposition, settings.transfer
+    if spec is not None and spec.style_model is not None:
+        style = load_style(spec.style_model)
+        return Fitted(style.model, (), style)
     fd = features_of(data, settings, names)
     model = MotionICA(dec.n_components, variance=dec.variance, representation=dec.representation,
                       random_state=dec.seed)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         model.fit(fd)
-    return Fitted(model, tuple(str(w.message) for w in caught))
+    style = StyleModel.from_model(model, spec.components) if spec is not None and spec.neutral else None
+    return Fitted(model, tuple(str(w.message) for w in caught), style)
 
 
 def produce(model: MotionICA, records, settings: Settings, data: list | None = None, *,
-            load_model=None, fitted_warnings: tuple = ()) -> Outcome:
+            load_model=None, fitted_warnings: tuple = (), style: StyleModel | None = None) -> Outcome:
     """Replay the edit records, transfer style and post-process.
 
     Parameters
@@ -165,9 +183,25 @@ def produce(model: MotionICA, records, settings: Settings, data: list | None = N
         clip is returned as it was read instead of a reconstruction.
     load_model : callable, optional
         Reads another model file (for copy-and-add records).
+    style : StyleModel, optional
+        For a learned style, :attr:`Fitted.style`; default made from
+        ``model`` (or read from the settings' style file). The base, the
+        first of ``data``, is projected into it; edit records act on the
+        projected base.
     """
     records = list(records)
     bind_joint_map(data, settings)
+    if settings.transfer is not None and settings.transfer.learned:
+        if style is None:
+            spec = settings.transfer
+            style = load_style(spec.style_model) if spec.style_model else StyleModel.from_model(model, spec.components)
+        prep = settings.prepare
+        base = _tiled(data[0], prep.loops_for(1)[0], "the base")
+        projected = project_base(style, base, facing=prep.facing, drop_rest_pose=prep.drop_rest_pose,
+                                 frames=prep.frames_for(1)[0])
+        edited = EditStack(records).replay(projected.model, pure=settings.pure, load_model=load_model)
+        tr = give_style(style, projected, settings.transfer, edited, post=settings.post, pure=settings.pure)
+        return Outcome(projected.model, edited, tr.motion, tr, fitted_warnings)
     edited = EditStack(records).replay(model, pure=settings.pure, load_model=load_model)
     if settings.transfer is not None:
         tr = stylise(model, settings.transfer, edited, post=settings.post, pure=settings.pure)
@@ -198,7 +232,8 @@ def run(inputs, settings: Settings, records=(), *, names: tuple | None = None) -
     if names is None and paths:
         names = tuple(Path(p).name for p in paths)
     fitted = decompose(data, settings, names)
-    return produce(fitted.model, records, settings, data, load_model=load_model, fitted_warnings=fitted.warnings)
+    return produce(fitted.model, records, settings, data, load_model=load_model, fitted_warnings=fitted.warnings,
+                   style=fitted.style)
 
 
 def run_project(project: Project) -> Outcome:

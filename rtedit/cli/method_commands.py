@@ -147,10 +147,19 @@ def run_decompose(args) -> int:
 def add_transfer(sub) -> None:
     p = sub.add_parser("transfer", help="transfer style from STYLE onto BASE (the paper's Section 6)")
     p.add_argument("base", metavar="BASE.bvh")
-    p.add_argument("style", metavar="STYLE.bvh")
+    p.add_argument("style", metavar="STYLE.bvh", nargs="?", default=None,
+                   help="the style clip (not with --style-model)")
     _add_decomposition_options(p, default_k=5)
+    p.add_argument("--style-neutral", metavar="NEUTRAL.bvh", default=None,
+                   help="learn the style from NEUTRAL and STYLE, the same content without and with the style, and "
+                        "give it to BASE (of any content or skeleton) by projection")
+    p.add_argument("--style-model", metavar="STYLE.npz", default=None,
+                   help="give BASE a style saved with --save-style (no STYLE file; its decomposition is the file's)")
+    p.add_argument("--save-style", metavar="STYLE.npz", default=None,
+                   help="with --style-neutral: also save the learned style, for --style-model")
     p.add_argument("--component", type=numbers.components, default="auto", metavar="N[,N...]|auto",
-                   help="style component(s), numbered from 1 (default auto: see the style scores)")
+                   help="style component(s), numbered from 1 (default auto: see the style scores; a learned "
+                        "style takes every component, or those it was saved with)")
     p.add_argument("--align-dof", default="left_thigh", metavar="left_thigh|right_thigh|JOINT:CHANNEL",
                    help="signal for time warping: the thigh's angle in the body's sagittal plane (default "
                         "left_thigh, the same on every rig) or one BVH channel, e.g. LeftUpLeg:Xrotation")
@@ -170,58 +179,102 @@ def add_transfer(sub) -> None:
     p.set_defaults(run=run_transfer)
 
 
+def _check_style_options(args) -> None:
+    """A style clip, a neutral or a style file: the combinations that mean something, one line otherwise."""
+    if args.style_neutral and args.style_model:
+        raise RteditError("--style-neutral and --style-model exclude each other: learn a style from a neutral, "
+                          "or give a saved one")
+    if args.style_model and args.style:
+        raise RteditError(f"{args.style}: give no STYLE file with --style-model (the style file holds the style)")
+    if not args.style_model and not args.style:
+        raise RteditError("STYLE.bvh is missing (or give a saved style with --style-model)")
+    if args.save_style and not args.style_neutral:
+        raise RteditError("--save-style needs --style-neutral: a style is learned from a neutral and a style clip")
+    if args.save_style and Path(args.save_style).suffix.lower() != ".npz":
+        raise RteditError(f"{args.save_style}: a style is written as .npz")
+    if args.style_model and args.style_range is not None:
+        raise RteditError("--style-range cannot be used with --style-model: the style's frames were chosen when "
+                          "it was learned")
+    if (args.style_neutral or args.style_model) and args.timing != "base":
+        raise RteditError("--timing style cannot be used with a learned style: the result keeps the base's timing "
+                          "(the style clip may be of another content)")
+
+
 def run_transfer(args) -> int:
     from rtedit import pipeline
     from rtedit.edit.transfer import TransferSpec
     from rtedit.io import save
     from rtedit.io.safe_write import check_output
+    _check_style_options(args)
     if Path(args.output).suffix.lower() != ".bvh":
         raise RteditError(f"{args.output}: the transfer writes a .bvh file")
-    inputs = (args.base, args.style)
-    check_output(args.output, force=args.force, inputs=inputs)
+    inputs = tuple(p for p in (args.base, args.style, args.style_neutral) if p)
+    check_output(args.output, force=args.force, inputs=inputs + ((args.style_model,) if args.style_model else ()))
+    if args.save_style:
+        check_output(args.save_style, force=args.force, inputs=inputs + (args.output,))
+    style_model = str(Path(args.style_model).resolve()) if args.style_model else None
     spec = TransferSpec(components=args.component, align_dof=args.align_dof, timing=args.timing, frames=args.range,
-                        amount=args.amount, band=args.band)
-    settings = settings_from_args(args, ranges=(None, args.style_range), transfer=spec)
+                        amount=args.amount, band=args.band, neutral=bool(args.style_neutral), style_model=style_model)
+    settings = settings_from_args(args, ranges=(None, args.style_range) if args.style else (), transfer=spec)
     data = pipeline.load_inputs(inputs)
     _check_transfer_frames(args, data, inputs)
     _check_cutoff(args, data, inputs)
-    model = _fit(args, data, settings, _names(inputs))
+    fitted = numbers.fit(data, settings, _names(inputs))
+    print_warnings(fitted.warnings)
+    model = fitted.model
     if args.component != "auto":
         for c in args.component:
             numbers.check_component("--component", ",".join(str(c + 1) for c in args.component), c + 1,
                                     model.n_components_)
-    outcome = pipeline.produce(model, (), settings, data)
+    outcome = pipeline.produce(model, (), settings, data, style=fitted.style)
     result = outcome.transfer
     save(result.motion, args.output, force=args.force, inputs=inputs)
+    if args.save_style:
+        from rtedit.edit.style_model import save_style
+        save_style(fitted.style, args.save_style, force=args.force, inputs=inputs)
     if args.project:
         from rtedit.edit.project import Project, save_project
         save_project(Project(list(inputs), settings), args.project, force=args.force)
     s = result.summary()
     s["output"] = args.output
+    if fitted.style is not None:
+        s["learned_from"] = list(fitted.style.names)
+        if args.save_style:
+            s["style_saved"] = args.save_style
     if args.json:
         print_json(s)
         return 0
     rep = s
     print(f"style component(s) {', '.join(map(str, s['components']))} of {model.n_components_} "
-          f"(scores {', '.join(f'{v:.2f}' for v in s['style_scores'])})")
+          f"(scores {', '.join(f'{v:.2f}' for v in s['style_scores'])})"
+          + (f"; learned from {' and '.join(s['learned_from'])}" if "learned_from" in s else ""))
     for key, label in (("trunk_lean", "trunk lean"), ("knee_flexion", "knee flexion")):
-        print(f"  {label:13} base {rep['base'][key]:6.1f}  style {rep['style'][key]:6.1f}  result "
-              f"{rep['result'][key]:6.1f} deg  ({100 * rep['moved_share'][key]:.0f} % of the way)")
+        if "neutral" in rep:
+            print(f"  {label:13} base {rep['base'][key]:6.1f}  neutral {rep['neutral'][key]:6.1f}  style "
+                  f"{rep['style'][key]:6.1f}  result {rep['result'][key]:6.1f} deg  "
+                  f"({100 * rep['moved_share'][key]:.0f} % of the style's change)")
+        else:
+            print(f"  {label:13} base {rep['base'][key]:6.1f}  style {rep['style'][key]:6.1f}  result "
+                  f"{rep['result'][key]:6.1f} deg  ({100 * rep['moved_share'][key]:.0f} % of the way)")
     print(f"  bone length error {100 * rep['bone_length_error_before']:.2f} % before, "
           f"{100 * rep['bone_length_error_after']:.4f} % after")
     print("  " + feet_text(rep))
+    if args.save_style:
+        print(f"style written to {args.save_style}")
     print(f"written to {args.output}")
     return 0
 
 
 def _check_transfer_frames(args, data, inputs) -> None:
     """Right after loading: --style-range inside the style clip, --range inside the clip whose timing is kept."""
-    base, style = (Path(p).name for p in inputs)
+    base, style = Path(inputs[0]).name, Path(args.style or "").name
     if args.style_range is not None:
         numbers.check_frames("--style-range", args.style_range, data[1].n_frames, style)
     if args.range is not None:
         if args.timing == "base":
-            numbers.check_frames("--range", args.range, data[0].n_frames, base)
+            tiled = (data[0].n_frames - 1) * args.loop + 1 if args.loop > 1 else data[0].n_frames
+            numbers.check_frames("--range", args.range, tiled,
+                                 base if args.loop == 1 else f"{base} tiled to {args.loop} cycles")
         elif args.style_range is not None:
             a, b = args.style_range
             numbers.check_frames("--range", args.range, b, f"the --style-range of {style}", start=a)
