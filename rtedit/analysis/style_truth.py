@@ -38,7 +38,7 @@ from rtedit.motion.roles import roles_of
 
 N_BINS = 10
 PATH_TOLERANCE = 0.001     # of body height: the largest move of the result's path over the ground off the base's
-CONTACT_TOLERANCE = 0.02   # of body height: how far above the base's ankle a planted ankle may be
+CONTACT_TOLERANCE = 0.02   # of body height: how far above the base's ankle a planted ankle may be (foot_contacts' height_tol)
 
 
 def body_joints(motion: Motion) -> np.ndarray:
@@ -225,8 +225,9 @@ def kept(base: Motion, result: Motion) -> dict:
     by :data:`PATH_TOLERANCE` of body height. Its height is posture (a
     style that bends the knees lowers the body) and is only reported. A contact is kept
     when, through every contact frame of the base, the result's ankle is at
-    most :data:`CONTACT_TOLERANCE` of body height above the base's and the
-    feet slide within :func:`rtedit.motion.contacts.foot_quality`'s limits.
+    most :data:`CONTACT_TOLERANCE` of body height above the base's (higher,
+    :func:`rtedit.motion.contacts.foot_contacts` would not find it planted)
+    and the feet slide within :func:`rtedit.motion.contacts.foot_quality`'s limits.
 
     Returns
     -------
