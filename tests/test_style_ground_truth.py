@@ -216,7 +216,7 @@ def test_acceptance_share_against_the_baseline(bandai):
     baseline = float(np.mean([bandai[s]["eval"]["baseline"]["share"] for s in NAMED]))
     mean = float(np.mean(list(shares.values())))
     low = {s: round(v, 2) for s, v in shares.items() if v < 0.1}
-    pending = "" if bandai["old"]["eval"]["ways"]["neutral"] is not None else " (the --style-neutral way is not there yet)"
+    pending = "" if bandai["old"]["eval"]["ways"]["neutral"] is not None else " (no --style-neutral way yet)"
     assert mean >= 0.8 * baseline and not low, (
         f"not reached{pending}: the better way ({best}) moves the posture a mean share of {mean:.3f} of the way "
         f"to the truth over {', '.join(NAMED)}, against 0.8 x the constant-offset baseline's {baseline:.3f} = "

@@ -38,7 +38,7 @@ from rtedit.motion.roles import roles_of
 
 N_BINS = 10
 PATH_TOLERANCE = 0.001     # of body height: the largest move of the result's path over the ground off the base's
-CONTACT_TOLERANCE = 0.02   # of body height: how far above the base's ankle a planted ankle may be (foot_contacts' height_tol)
+CONTACT_TOLERANCE = 0.02   # of body height, above the base's ankle, for a planted ankle (foot_contacts' height_tol)
 
 
 def body_joints(motion: Motion) -> np.ndarray:
@@ -239,7 +239,8 @@ def kept(base: Motion, result: Motion) -> dict:
     out = {"frames": result.n_frames == base.n_frames}
     if not out["frames"]:
         return {**out, "path": False, "contacts": False, "path_error": float("nan"),
-                "pelvis_drop": float("nan"), "contact_lift": float("nan"), "slide": float("nan"), "slide_limit": float("nan")}
+                "pelvis_drop": float("nan"), "contact_lift": float("nan"), "slide": float("nan"),
+                "slide_limit": float("nan")}
     pb, pr = positions(base), positions(result)
     sk = base.skeleton
     h = body_height(sk, pb)
@@ -256,7 +257,8 @@ def kept(base: Motion, result: Motion) -> dict:
     q = foot_quality(sk, pb, pr, base.fps)
     out.update(path=path_error <= PATH_TOLERANCE,
                contacts=bool(lift <= CONTACT_TOLERANCE and q["slide"] <= q["slide_limit"]),
-               path_error=path_error, pelvis_drop=float(-moved[:, 1].mean() / h), contact_lift=lift, slide=q["slide"], slide_limit=q["slide_limit"])
+               path_error=path_error, pelvis_drop=float(-moved[:, 1].mean() / h), contact_lift=lift,
+               slide=q["slide"], slide_limit=q["slide_limit"])
     return out
 
 
