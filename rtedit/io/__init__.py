@@ -17,7 +17,7 @@ from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 
 READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc"}
-WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc")}
+WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc", ".c3d")}
 
 
 def load(path: str | os.PathLike):
@@ -46,7 +46,7 @@ def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = Fa
     """Write a motion by the path's extension (the mirror of :func:`load`).
 
     A skeletal motion goes to BVH (its own frame time text kept) or NPZ;
-    point data to NPZ or TRC. The file is written atomically.
+    point data to NPZ, TRC or C3D. The file is written atomically.
 
     Parameters
     ----------
@@ -71,6 +71,9 @@ def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = Fa
     elif ext == ".npz":
         from rtedit.io.point_files import write_npz_points
         write_npz_points(obj, path, force=force, inputs=inputs)
+    elif ext == ".c3d":
+        from rtedit.io.point_files import write_c3d
+        write_c3d(obj, path, force=force, inputs=inputs)
     else:
         from rtedit.io.point_files import write_trc
         write_trc(obj, path, force=force, inputs=inputs)

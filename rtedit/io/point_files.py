@@ -1,4 +1,4 @@
-"""Marker and particle files: NPZ, C3D (through ezc3d) and TRC."""
+"""Marker and particle files: NPZ, C3D (through ezc3d) and TRC, read and written."""
 
 from __future__ import annotations
 
@@ -230,3 +230,29 @@ def write_trc(points: PointMotion, path: str, *, force: bool = False, inputs: tu
         body.append(f"{f + 1}\t{f / points.fps:.6f}\t{coords}")
     from rtedit.io.safe_write import write_text
     write_text(path, "\n".join(head + body) + "\n", force=force, inputs=inputs)
+
+
+def write_c3d(points: PointMotion, path: str, *, force: bool = False, inputs: tuple = ()) -> None:
+    """Write marker trajectories as a C3D file (through ezc3d), as :func:`read_c3d` reads them.
+
+    Coordinates are stored as 32-bit floats (``POINT:SCALE`` -1) in the
+    points' own unit (``POINT:UNITS``, left empty when it is ``"unknown"``),
+    at ``POINT:RATE`` = the frame rate. Gaps (NaN) stay
+    NaN, which ezc3d and :func:`read_c3d` read back as gaps.
+    """
+    import ezc3d
+    if points.n_points > 65535:
+        raise PointFileError(f"C3D holds at most 65535 points, not {points.n_points}", str(path))
+    c = ezc3d.c3d()
+    params = c["parameters"]["POINT"]
+    params["RATE"]["value"] = [float(points.fps)]
+    params["LABELS"]["value"] = list(points.names)
+    if points.units != "unknown":
+        params["UNITS"]["value"] = [points.units]
+    data = np.ones((4, points.n_points, points.n_frames))
+    data[:3] = np.transpose(points.positions, (2, 1, 0))
+    c["data"]["points"] = data
+
+    def write(tmp: str):
+        c.write(tmp)
+    write_atomic(path, write, force=force, inputs=inputs, suffix=".c3d")
