@@ -21,7 +21,6 @@ from rtedit.app.session import Session
 from rtedit.cli.app_commands import demo_session
 from rtedit.io.bvh_writer import write_bvh
 from rtedit.motion.kinematics import body_path, height
-from rtedit.render.tracks import ground_root
 from rtedit.synth import generate
 
 
@@ -85,9 +84,6 @@ def scenario_weight(ctx, app, out):
     ref = model.data_.reference
     root = body_path(ref)[i] * np.array([1, 0, 1])  # the pelvis's path, whichever joint carries it
     points = x.reshape(-1, 3)
-    ground = ground_root(ref.skeleton)  # a game rig's ground root: a marker, not a point of the body
-    if ground is not None:
-        points = np.delete(points, list(ref.skeleton.body_joints).index(ground), axis=0)
     # Turned back to the file's facing about the prepared clip's first root position, then placed in its lane.
     clip = model.data_.clips[0]
     a = -float(np.broadcast_to(clip.turned_by, (clip.motion.n_frames,))[i])

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import clip_path
 from rtedit.io import load
-from rtedit.motion.kinematics import body_path, positions, rigid_bones
+from rtedit.motion.kinematics import body_path, height, point_joints, positions, rigid_bones
 from rtedit.motion.representations import Points
 
 
@@ -20,8 +20,11 @@ def test_a_static_ground_root_is_not_a_bone_and_the_path_is_the_pelvis(mocap):
     np.testing.assert_allclose(body_path(walk), positions(walk)[:, hips])
     assert np.ptp(body_path(walk)[:, 2]) > 500  # the walk travels ~8 m along Z
     x = Points().encode(walk).reshape(walk.n_frames, -1, 3)
-    pelvis_column = list(sk.body_joints).index(hips)
-    assert np.abs(x[:, pelvis_column][:, [0, 2]]).max() < 1e-9  # the path is taken off, not left in the data
+    columns = list(point_joints(sk))
+    assert sk.index("joint_Root") not in columns and columns[0] == hips
+    assert np.abs(x[:, 0][:, [0, 2]]).max() < 1e-9  # the path is taken off, not left in the data
+    # ... nor left in any other point: the ground root, relative to the path, was the path itself (8 m).
+    assert np.ptp(x[..., [0, 2]], axis=0).max() < height(walk)  # a foot swings 0.6 body heights
 
 
 def test_a_travelling_ground_root_with_a_still_pelvis_channel(mocap):
@@ -42,9 +45,16 @@ def test_transfer_on_a_game_rig_keeps_its_bones_and_feet(mocap):
     from rtedit.edit.settings import Settings
     from rtedit.edit.transfer import TransferSpec
     clips = [str(clip_path(mocap, f"bandai/dataset-1_walk_{s}_001.bvh")) for s in ("normal", "old")]
-    report = pipeline.run(clips, Settings(transfer=TransferSpec())).figures()
+    out = pipeline.run(clips, Settings(transfer=TransferSpec()))
+    report = out.figures()
     assert report["bone_length_error_before"] < 0.5  # was 3.9: the ground root-to-pelvis link taken for a bone
     assert report["foot_slide_before"]["cm_per_s"] < 4 * report["foot_slide_base"]["cm_per_s"]  # was 100 vs 4.6
+    # The static ground root stays where the base has it (it moved 45 cm when it was a point of the model;
+    # what is left is the turn to the common facing and back, 0.1 % of body height).
+    base = load(clips[0])
+    np.testing.assert_allclose(out.result.translations[:, 0], base.translations[:, 0], atol=2e-3 * height(base))
+    np.testing.assert_allclose(np.abs(np.sum(out.result.rotations[:, 0] * base.rotations[:, 0], -1)), 1.0,
+                               atol=1e-5)
 
 
 def test_a_ground_root_is_not_drawn_as_a_bone(mocap):

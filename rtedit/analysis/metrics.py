@@ -14,6 +14,7 @@ import numpy as np
 
 from rtedit.decompose.style_scores import auto_components, spread_ratios, style_scores
 from rtedit.motion.dtw import warping_path
+from rtedit.motion.kinematics import point_joints
 
 REGIONS = ("legs", "arms", "spine and head")
 
@@ -51,7 +52,7 @@ def skeleton_regions(skeleton) -> dict[str, list[int]]:
         top = roles.get(f"{side}_clavicle")
         arms |= limb(top if top is not None else roles.get(f"{side}_shoulder"))
     rest = set(skeleton.descendants(pelvis)) - legs - arms if pelvis is not None else set()
-    body = set(int(j) for j in skeleton.body_joints)
+    body = set(int(j) for j in point_joints(skeleton))
     return {"legs": sorted(legs & body), "arms": sorted(arms & body), "spine and head": sorted(rest & body)}
 
 
@@ -64,7 +65,7 @@ def regions_of(data) -> dict[str, np.ndarray]:
     if data.representation == "markers":
         return {k: np.array(v) for k, v in data.reference.regions.items()}
     sk = data.reference.skeleton
-    row = {int(j): k for k, j in enumerate(sk.body_joints)}
+    row = {int(j): k for k, j in enumerate(point_joints(sk))}
     return {region: np.array([row[j] for j in joints], dtype=np.int64)
             for region, joints in skeleton_regions(sk).items()}
 
@@ -75,7 +76,7 @@ def _region_points(model, x: np.ndarray) -> np.ndarray:
     if fd.representation in ("points", "markers"):
         return x.reshape(x.shape[0], -1, 3)
     from rtedit.motion.kinematics import positions
-    return positions(fd.decode(x))[:, fd.reference.skeleton.body_joints]
+    return positions(fd.decode(x))[:, point_joints(fd.reference.skeleton)]
 
 
 def d_region(xa: np.ndarray, xb: np.ndarray, points: np.ndarray) -> float:

@@ -62,10 +62,9 @@ from rtedit.io.npz_motion import pack, read_npz
 from rtedit.io.safe_write import write_atomic
 from rtedit.motion import representations
 from rtedit.motion.contacts import foot_contacts
-from rtedit.motion.kinematics import positions, rigid_bones
+from rtedit.motion.kinematics import positions
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion.retarget import retarget_by_roles
-from rtedit.motion.roles import roles_of
 
 STYLE_FORMAT = "rtedit-style/1"
 PHASE_ORDER = 2
@@ -359,8 +358,6 @@ def give_style(style: StyleModel, projected: Projected, spec: TransferSpec = Tra
     if projected.same_skeleton:
         own_x = rep.encode(reference)
         change = x_new - (own_x if pure else pm.data_.x)
-        if rep.name == "points":
-            change = _body_only(change, reference.skeleton)
         points = _points(rep, own_x + change, reference)
     else:
         after = positions(retarget_by_roles(rep.decode(x_new, on_model), reference))
@@ -376,21 +373,6 @@ def give_style(style: StyleModel, projected: Projected, spec: TransferSpec = Tra
             float((figures["result"][key] - figures["base"][key]) / gap) if abs(gap) > 1e-9 else 0.0)
     return TransferResult(to_file_frame(fin.motion, own), pm, tuple(comps), style.scores, fin,
                           np.arange(n, dtype=np.float64), figures, u_new)
-
-
-def _body_only(change: np.ndarray, skeleton) -> np.ndarray:
-    """A points change, shape (n_frames, 3 n_body), with the joints above the pelvis left alone.
-
-    A game rig's ground root (Bandai's ``joint_Root``) is the body's path,
-    and its point differs between two clips by where they were captured,
-    not by their style.
-    """
-    keep = rigid_bones(skeleton)
-    keep[roles_of(skeleton).get("pelvis") or 0] = True
-    body = skeleton.body_joints
-    out = change.reshape(change.shape[0], body.size, 3).copy()
-    out[:, ~keep[body]] = 0.0
-    return out.reshape(change.shape)
 
 
 def _points(rep, x: np.ndarray, reference: Motion) -> np.ndarray:

@@ -91,6 +91,23 @@ def body_path(motion: Motion) -> np.ndarray:
     return positions(motion)[:, pelvis]
 
 
+def point_joints(skeleton: Skeleton) -> np.ndarray:
+    """The joints whose positions are the body's points: the pelvis and every joint below it that is not an End Site.
+
+    The points representation's columns, the drawn joints and the body
+    regions. A game rig's ground root (Bandai's ``joint_Root``) is not one:
+    relative to the body's path its position is the path itself, which
+    would fill a component with how far the clip travels.
+
+    Returns
+    -------
+    ndarray of int, shape (n_points,), in skeleton order
+    """
+    body = rigid_bones(skeleton)
+    body[roles_of(skeleton).get("pelvis") or 0] = True
+    return np.array([j for j in skeleton.body_joints if body[j]], dtype=np.int64)
+
+
 def bone_lengths(skeleton: Skeleton, global_positions: np.ndarray) -> np.ndarray:
     """Distance of every joint to its parent, shape (..., n_joints) (0 for the root)."""
     p = np.asarray(global_positions)

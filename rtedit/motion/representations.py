@@ -4,9 +4,11 @@ Each representation has ``encode(motion) -> X`` and
 ``decode(X, reference) -> Motion``; ``reference`` supplies what ``X`` does
 not hold (the skeleton, the root's horizontal path, twist for points).
 
-- ``points``: global positions of every joint except End Sites, with the
-  root's horizontal translation removed (the paper's 6.2). The root's
-  height stays in ``X``: it is posture (a sneak is lower than a walk).
+- ``points``: global positions of the pelvis and every joint below it
+  except End Sites (:func:`~rtedit.motion.kinematics.point_joints`), with
+  the pelvis's horizontal path removed (the paper's 6.2). The pelvis's
+  height stays in ``X``: it is posture (a sneak is lower than a walk). A
+  game rig's ground root is not a point: it keeps the reference's position.
 - ``quaternions``: the local rotation of every rotating joint, four
   numbers each, sign-continuous over time.
 - ``euler``: the file's rotation channels in degrees, unwrapped.
@@ -22,7 +24,7 @@ import numpy as np
 from rtedit.errors import MotionError
 from rtedit.motion import quaternion as quat
 from rtedit.motion.channels import channel_values, motion_from_channels
-from rtedit.motion.kinematics import body_path, forward_kinematics, positions
+from rtedit.motion.kinematics import body_path, forward_kinematics, point_joints, positions
 from rtedit.motion.motion import Motion
 from rtedit.motion.points_inverse import rotations_from_positions
 
@@ -60,7 +62,7 @@ class Points(Representation):
     name = "points"
 
     def encode(self, motion: Motion) -> np.ndarray:
-        p = positions(motion)[:, motion.skeleton.body_joints]
+        p = positions(motion)[:, point_joints(motion.skeleton)]
         p = p - (body_path(motion) * HORIZONTAL)[:, None]
         return p.reshape(motion.n_frames, -1)
 
@@ -68,9 +70,10 @@ class Points(Representation):
         return rotations_from_positions(self.global_positions(x, reference), reference)
 
     def global_positions(self, x: np.ndarray, reference: Motion) -> np.ndarray:
-        """All joints' global positions (End Sites follow their parents rigidly), (F, J, 3)."""
+        """All joints' global positions (End Sites follow their parents rigidly, a ground root stays
+        where the reference has it), (F, J, 3)."""
         sk = reference.skeleton
-        body = sk.body_joints
+        body = point_joints(sk)
         x = self._check(x, reference, 3 * len(body)).reshape(reference.n_frames, len(body), 3)
         g_rot, g_pos = forward_kinematics(sk, reference.rotations, reference.translations)
         out = g_pos.copy()
@@ -82,7 +85,7 @@ class Points(Representation):
         return out
 
     def labels(self, skeleton) -> list[str]:
-        return [f"{skeleton.names[j]}.{a}" for j in skeleton.body_joints for a in "xyz"]
+        return [f"{skeleton.names[j]}.{a}" for j in point_joints(skeleton) for a in "xyz"]
 
 
 def _rotating(skeleton) -> list[int]:

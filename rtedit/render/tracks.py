@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.motion.kinematics import body_path, height, positions, rigid_bones
+from rtedit.motion.kinematics import body_path, height, point_joints, positions
 from rtedit.motion.roles import SIDES, name_key, roles_of
 from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
 
@@ -66,10 +66,7 @@ def skeleton_topology(skeleton):
     head : int or None
     """
     roles = roles_of(skeleton)
-    pelvis = roles.get("pelvis") or 0
-    body = rigid_bones(skeleton)
-    body[pelvis] = True
-    joints = np.array([j for j in skeleton.body_joints if body[j]])
+    joints = point_joints(skeleton)
     index = {int(j): k for k, j in enumerate(joints)}
     parents = []
     for j in joints:
@@ -294,16 +291,22 @@ class ModelTrack(Track):
         self._flat = (model.mean_, model.mixing_)  # the uploaded points' mean and mixing, flat, for the CPU
         self._n_body = n_points
         if fd.representation == "points":
-            # A model has a point per non-End-Site joint; the drawn joints leave out a ground root,
-            # uploaded after them for its marker (the shaders index points in drawn numbering).
+            # The model's points are the drawn joints (point_joints). A game rig's ground root is not
+            # one of them: with the per-frame residual it is uploaded after them, for its marker, where
+            # the reference has it (no component moves it); without, it is not drawn.
             ref = fd.reference
             joints, parents, sides, head = skeleton_topology(ref.skeleton)
-            row = {int(j): i for i, j in enumerate(ref.skeleton.body_joints)}
-            root = ground_root(ref.skeleton)
-            uploaded = [row[int(j)] for j in joints] + ([] if root is None else [row[root]])
+            row = {int(j): i for i, j in enumerate(point_joints(ref.skeleton))}
+            uploaded = [row[int(j)] for j in joints]
             mean, mixing = mean[uploaded], mixing[uploaded]
             residual = None if residual is None else residual[:, uploaded]
             self._n_body = len(joints)
+            root = ground_root(ref.skeleton) if residual is not None else None
+            if root is not None:
+                path = body_path(ref)[rows] * np.array([1.0, 0.0, 1.0])
+                mean = np.concatenate([mean, np.zeros((1, 3))])
+                mixing = np.concatenate([mixing, np.zeros((1, 3, self.k))])
+                residual = np.concatenate([residual, (positions(ref)[rows, root] - path)[:, None]], axis=1)
             self._flat = (mean.reshape(-1), mixing.reshape(-1, self.k))
         self.residual = residual
         # The centroid is linear in the coefficients too: O(k) per frame for a following camera.
