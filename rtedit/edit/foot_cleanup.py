@@ -23,11 +23,13 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.motion.contacts import SIDES
-from rtedit.motion.kinematics import joint_angle, rigid_bones
+from rtedit.motion.kinematics import body_height, joint_angle, rigid_bones
 from rtedit.motion.roles import roles_of
 
 KNEE_SPEED_MARGIN = 1.1
 """A knee may turn at most this times the base's fastest."""
+PLANTED_LIFT = 0.01
+"""How far above the base's, in body heights, a planted foot may be held (foot contacts allow 2 %)."""
 
 
 def clean_feet(skeleton, points: np.ndarray, base: np.ndarray, contacts: dict[str, np.ndarray],
@@ -103,7 +105,7 @@ def _two_bone(hip, knee, ankle, target, l1, l2, reach: float = 0.9999):
 
 
 def _pinned_goal(ankle: np.ndarray, base_ankle: np.ndarray, contact: np.ndarray, ramp: int,
-                 untouched: np.ndarray | None = None) -> np.ndarray:
+                 untouched: np.ndarray | None = None, max_lift: float = np.inf) -> np.ndarray:
     """Where the ankle should be: through each of the base's contacts, the base's ankle moved by the
     result's mean offset from it over the contact; eased in and out.
 
@@ -121,6 +123,8 @@ def _pinned_goal(ankle: np.ndarray, base_ankle: np.ndarray, contact: np.ndarray,
         Frames over which the pin eases in before a contact and out after it.
     untouched : ndarray of shape (n_frames,) of bool, optional
         Frames where the result is the base.
+    max_lift : float
+        How far above the base's a planted foot may be held (file units).
     """
     if not contact.any():
         return ankle.copy()
@@ -131,7 +135,9 @@ def _pinned_goal(ankle: np.ndarray, base_ankle: np.ndarray, contact: np.ndarray,
     for s, e in segments:
         offset = base_ankle[s:e] - ankle[s:e]
         partly = untouched is not None and untouched[s:e].any()
-        correction[s:e] = offset if partly else offset - offset.mean(axis=0)
+        kept = np.zeros(3) if partly else -offset.mean(axis=0)  # where the edit put the foot, on average
+        kept[1] = min(kept[1], max_lift)  # a planted foot stays on the ground
+        correction[s:e] = offset + kept
     for s, e in segments:  # outside the contacts, the correction eases out
         correction[max(0, s - ramp):s] = correction[s]
         correction[e:e + ramp] = correction[e - 1]
@@ -183,7 +189,8 @@ def pin_feet(skeleton, points: np.ndarray, base: np.ndarray, contacts: dict[str,
         hip, knee, ankle = roles.require(*(f"{side.lower()}_{p}" for p in ("hip", "knee", "ankle")),
                                          purpose="to clean up the feet")
         foot = [ankle] + skeleton.descendants(ankle)
-        goal = _pinned_goal(points[:, ankle], base[:, ankle], contacts[side], ramp, untouched)
+        goal = _pinned_goal(points[:, ankle], base[:, ankle], contacts[side], ramp, untouched,
+                            max_lift=PLANTED_LIFT * body_height(skeleton, base))
         if ground is not None:
             goal = _above_ground(points, ankle, foot, goal, ground)
         lengths = np.linalg.norm(skeleton.offsets[knee]), np.linalg.norm(skeleton.offsets[ankle])
