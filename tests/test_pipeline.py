@@ -95,7 +95,10 @@ def _leaves(kind, prefix=""):
 
 def test_every_setting_is_listed():
     """A new setting must be added to CHANGES (or NOT_IN_THE_ARRAY) to be tested here."""
-    listed = set(CHANGES) | NOT_IN_THE_ARRAY | {"prepare.resample", "prepare.loops", "output_clip", "transfer.band"}
+    # Tested elsewhere: a neutral clip or a style file takes other inputs (tests/test_style_model.py).
+    elsewhere = {"prepare.resample", "prepare.loops", "output_clip", "transfer.band", "transfer.neutral",
+                 "transfer.style_model"}
+    listed = set(CHANGES) | NOT_IN_THE_ARRAY | elsewhere
     assert set(_leaves(Settings)) - listed == set()
 
 
