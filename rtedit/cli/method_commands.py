@@ -32,6 +32,10 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
     add_joint_map_option(p)
 
 
+SHARE_MIN_DEGREES = 3.0
+"""Below this difference between style and base (or neutral), a share of the way says nothing."""
+
+
 def feet_text(report: dict) -> str:
     """One line on the feet: slide before and after clean-up (or that it was off), ground and knees."""
     slide = {k: report[f"foot_slide_{k}"]["cm_per_s"] for k in ("base", "before", "after")}
@@ -249,13 +253,14 @@ def run_transfer(args) -> int:
           f"(scores {', '.join(f'{v:.2f}' for v in s['style_scores'])})"
           + (f"; learned from {' and '.join(s['learned_from'])}" if "learned_from" in s else ""))
     for key, label in (("trunk_lean", "trunk lean"), ("knee_flexion", "knee flexion")):
-        if "neutral" in rep:
-            print(f"  {label:13} base {rep['base'][key]:6.1f}  neutral {rep['neutral'][key]:6.1f}  style "
-                  f"{rep['style'][key]:6.1f}  result {rep['result'][key]:6.1f} deg  "
-                  f"({100 * rep['moved_share'][key]:.0f} % of the style's change)")
-        else:
-            print(f"  {label:13} base {rep['base'][key]:6.1f}  style {rep['style'][key]:6.1f}  result "
-                  f"{rep['result'][key]:6.1f} deg  ({100 * rep['moved_share'][key]:.0f} % of the way)")
+        start = rep["neutral" if "neutral" in rep else "base"][key]
+        share = (f"{100 * rep['moved_share'][key]:.0f} % of " + ("the style's change" if "neutral" in rep
+                                                                  else "the way")
+                 if abs(rep["style"][key] - start) >= SHARE_MIN_DEGREES
+                 else f"the style differs by under {SHARE_MIN_DEGREES:g} deg: no share")
+        neutral = f"  neutral {rep['neutral'][key]:6.1f}" if "neutral" in rep else ""
+        print(f"  {label:13} base {rep['base'][key]:6.1f}{neutral}  style {rep['style'][key]:6.1f}  result "
+              f"{rep['result'][key]:6.1f} deg  ({share})")
     print(f"  bone length error {100 * rep['bone_length_error_before']:.2f} % before, "
           f"{100 * rep['bone_length_error_after']:.4f} % after")
     print("  " + feet_text(rep))
