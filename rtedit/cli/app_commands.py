@@ -15,11 +15,15 @@ def has_display() -> bool:
 
 
 def add_demo(sub) -> None:
-    p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing")
+    p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing; "
+                                    "demo face --out DIR writes the built-in face takes")
+    p.add_argument("what", nargs="?", choices=["face"], default=None,
+                   help="face: the synthetic face takes (one sentence in five emotions) instead of the gaits")
     p.add_argument("--headless", metavar="OUT.mp4", nargs="?", const="rtedit-demo.mp4", default=None,
                    help="render the demo to a video instead of opening the editor (default rtedit-demo.mp4)")
     p.add_argument("--out", metavar="DIR", default=None,
-                   help="write the built-in walk, run and sneak as BVH files into DIR and print their figures")
+                   help="write the built-in walk, run and sneak as BVH files into DIR and print their figures "
+                        "(with face: the face takes as C3D, face.obj and markers.json)")
     p.add_argument("--seed", type=numbers.number("seed"), default=0)
     p.add_argument("--cycles", type=numbers.number("cycles"), default=3, help="gait cycles per clip, 1 to 100 (default 3)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
@@ -43,6 +47,15 @@ def demo_session(seed: int = 0, cycles: int = 3):
 
 
 def run_demo(args) -> int:
+    if args.what == "face":
+        if args.headless is not None:
+            raise RteditError("rtedit demo face --headless: drawing the face is not built yet; "
+                              "rtedit demo face --out DIR writes the takes as C3D files")
+        if args.out is None:
+            raise RteditError("rtedit demo face needs --out DIR (it writes the takes as C3D files; "
+                              "the face editor is not built yet)")
+        from rtedit.cli.commands import run_demo_face_files
+        return run_demo_face_files(args)
     if args.out is not None:
         from rtedit.cli.commands import run_demo_files
         return run_demo_files(args)

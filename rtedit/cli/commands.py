@@ -54,6 +54,47 @@ def run_demo_files(args) -> int:
     return 0
 
 
+def run_demo_face_files(args) -> int:
+    """``rtedit demo face --out DIR``: the built-in face takes as C3D, the face as OBJ, the marker map as JSON."""
+    from pathlib import Path
+
+    from rtedit.face import default_layout, load_default_face
+    from rtedit.io import save
+    from rtedit.io.mesh_files import write_obj
+    from rtedit.io.safe_write import check_output, write_text
+    from rtedit.synth.face import EMOTIONS, SENTENCE, face_take
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {e: out / f"{e}.c3d" for e in EMOTIONS}
+    obj, markers = out / "face.obj", out / "markers.json"
+    for path in (*paths.values(), obj, markers):
+        check_output(path, force=args.force)
+    face, layout = load_default_face(), default_layout()
+    write_obj(obj, face.vertices, face.quads, force=args.force,
+              comment=f"rtedit's built-in face: the ICT-FaceKit generic face (USC Institute for Creative "
+                      f"Technologies, MIT licence); {face.n_vertices} vertices in cm, Y up, facing +Z; "
+                      f"markers.json names the vertex of each marker")
+    write_text(markers, layout.to_json_text(), force=args.force)
+    rows = []
+    for emotion, path in paths.items():
+        take = face_take(emotion, seed=args.seed)
+        save(take.markers, path, force=args.force)
+        rows.append({"emotion": emotion, "path": str(path), "frames": take.n_frames, "fps": take.fps,
+                     "markers": take.markers.n_points, "units": take.markers.units,
+                     "duration_s": round(take.markers.duration, 3), "syllables": len(take.syllables),
+                     "blinks": len(take.blinks)})
+    if args.json:
+        print_json({"sentence": SENTENCE, "takes": rows, "mesh": str(obj), "marker_map": str(markers)})
+        return 0
+    print(f"sentence: {SENTENCE}")
+    print(f"{'emotion':9} {'frames':>6} {'fps':>4} {'markers':>7} {'syllables':>9} {'blinks':>6}  file")
+    for r in rows:
+        print(f"{r['emotion']:9} {r['frames']:6d} {r['fps']:4.0f} {r['markers']:7d} {r['syllables']:9d} "
+              f"{r['blinks']:6d}  {r['path']}")
+    print(f"mesh {obj} ({face.n_vertices} vertices, cm), marker map {markers}")
+    return 0
+
+
 def _other_commands():
     from rtedit.cli import app_commands, method_commands, render_command
     return app_commands.REGISTRY + method_commands.REGISTRY + render_command.REGISTRY
