@@ -159,7 +159,8 @@ class _Builder:
     def add(self, name, vertex, label):
         vertex = int(vertex)
         if vertex in self.vertices:
-            raise MotionError(f"marker {name} would share vertex {vertex} with {self.names[self.vertices.index(vertex)]}")
+            other = self.names[self.vertices.index(vertex)]
+            raise MotionError(f"marker {name} would share vertex {vertex} with {other}")
         self.names.append(name)
         self.vertices.append(vertex)
         self.labels.append(label)
@@ -261,7 +262,8 @@ def build_layout(face) -> MarkerLayout:
     to_lips = np.min(np.linalg.norm(v[b.front_narrow][:, None] - lips[None], axis=2), axis=1)
     ring = b.front_narrow[(to_lips > 0.6) & (to_lips < 1.4) & (y < P(33)[1] - 0.3)]
     b.fill("Mouth", "mouth", ring, 4)
-    contour = np.interp(y, v[b.lm[[8, 9, 10, 11, 12, 13, 14, 15, 16]], 1], v[b.lm[[8, 9, 10, 11, 12, 13, 14, 15, 16]], 0])
+    left_contour = b.lm[8:17]  # chin to the left ear, rising
+    contour = np.interp(y, v[left_contour, 1], v[left_contour, 0])
     cheeks = b.front_narrow[(x > P(35)[0] + 0.3) & (y > P(54)[1] - 1.0) & (y < P(46)[1] - 0.8)
                             & (x < contour - 1.0) & (to_lips > 1.0)]
     b.fill("Cheek", "cheeks", cheeks, 8)
