@@ -250,11 +250,13 @@ def expression_weights(face, speech, emotion: str, intensity, emphasis, blink) -
     for side in "LR":
         add(f"mouthLowerDown_{side}", 0.3 * jaw)
         add(f"mouthStretch_{side}", 0.45 * spread)
-        add(f"mouthPress_{side}", 0.3 * close)
+        add(f"mouthPress_{side}", 0.5 * close)
         add(f"eyeBlink_{side}", blink)
     add("mouthFunnel", 0.5 * rounding)
     add("mouthPucker", 0.7 * rounding)
-    add("mouthClose", close * jaw)
+    add("mouthClose", JAW_REST * close)  # the lips meet at the jaw opening between syllables
+    add("mouthRollLower", 0.35 * close)
+    add("mouthRollUpper", 0.25 * close)
     for name, value in EMOTION_SHAPES[emotion].items():
         add(name, value * intensity)
     for name, value in EMPHASIS_SHAPES.items():
