@@ -87,20 +87,29 @@ def load_inputs(paths, joint_map: dict | None = None) -> list:
     """Every input through the one loader, :func:`rtedit.io.load`.
 
     Each skeleton is tied to its file name (for messages about joint roles)
-    and to ``joint_map`` when given (:func:`rtedit.motion.roles.bind`).
+    and to ``joint_map`` when given, where the map names that skeleton's
+    joints (:func:`rtedit.motion.roles.bind`: a map for one rig leaves the
+    other inputs of a cross-rig transfer alone); a map that fits no input
+    is refused.
     """
     out = [load(p) for p in paths]
-    for p, d in zip(paths, out):
-        if isinstance(d, Motion):
-            roles.bind(d.skeleton, joint_map, source=str(p))
+    _bind_all(out, joint_map, [str(p) for p in paths])
     return out
 
 
 def bind_joint_map(data: list, settings: Settings) -> None:
-    """Tie the settings' joint map to the skeleton of every skeletal input."""
-    for d in data or ():
-        if isinstance(d, Motion):
-            roles.bind(d.skeleton, dict(settings.joint_map))
+    """Tie the settings' joint map to the skeleton of every skeletal input it fits."""
+    _bind_all(data or [], dict(settings.joint_map))
+
+
+def _bind_all(data: list, joint_map: dict | None, sources: list | None = None) -> None:
+    skeletal = [(d, None if sources is None else sources[i]) for i, d in enumerate(data) if isinstance(d, Motion)]
+    applied = [roles.bind(d.skeleton, joint_map, source=src) for d, src in skeletal]
+    if joint_map and applied and not any(applied):
+        names = [roles.roles_source(d.skeleton) or f"input {i + 1}" for i, (d, _) in enumerate(skeletal)]
+        shown = ", ".join(sorted(set(joint_map.values()))[:3])
+        raise roles.RoleError(f"the joint map names no joint of {' or '.join(names)} ({shown}, ...): "
+                              "it is for another skeleton")
 
 
 def features_of(data: list, settings: Settings, names: tuple | None = None) -> FeatureData:

@@ -237,7 +237,29 @@ def test_joint_map_overrides_a_wrong_guess():
         assert sk.names[fixed.joints[role]] == joint
     assert fixed.mapped == frozenset(legs) and not fixed.guessed & fixed.mapped
     with pytest.raises(RoleError, match="mirrored.bvh: the joint map gives 'left_hip' as 'nope'"):
-        bind(sk, {"left_hip": "nope"}, source="mirrored.bvh")
+        bind(sk, {**legs, "left_hip": "nope"}, source="mirrored.bvh")  # a misspelt name among real ones
+    assert not bind(sk, {"left_hip": "nope"}, source="mirrored.bvh")  # a map for another rig: not applied
+
+
+def test_a_joint_map_that_makes_no_body_is_refused(mocap, tmp_path):
+    """One joint in two roles, a knee not below its hip, a ground root as the pelvis, a role given twice."""
+    path = clip_path(mocap, BANDAI_WALK)
+    maps = {
+        "knees.json": ('{"left_knee": "LowerLeg_R", "right_knee": "LowerLeg_L"}',
+                       "left_knee ('LowerLeg_R') does not hang below its left_hip ('UpperLeg_L')"),
+        "twice.json": ('{"left_knee": "Foot_L"}', "makes 'Foot_L' both left_knee and left_ankle"),
+        "root.json": ('{"pelvis": "joint_Root"}', "pelvis 'joint_Root' is above 'Hips'"),
+        "dup.json": ('{"left_knee": "LowerLeg_L",\n "left_knee": "Foot_L"}', "dup.json:2:2: role 'left_knee' is given twice"),
+        "typo.json": ('{"left_kneee": "LowerLeg_L"}', "typo.json:1:2: unknown role 'left_kneee'"),
+        "other.json": ('{"left_knee": "LeftLeg"}', "names no joint of"),
+    }
+    for name, (text, message) in maps.items():
+        (tmp_path / name).write_text(text)
+        with pytest.raises(RoleError, match=re.escape(message)):
+            from rtedit.pipeline import load_inputs
+            from rtedit.motion.roles import read_joint_map
+            motion = load_inputs([str(path)], read_joint_map(tmp_path / name))[0]
+            roles_of(motion.skeleton)
 
 
 # --- the commands ---------------------------------------------------------------------------------
@@ -302,7 +324,9 @@ def test_info_prints_roles_and_a_joint_map_overrides_them(mocap, tmp_path, capsy
     info = json.loads(capsys.readouterr().out)
     assert info["roles"]["left_hip"] == "UpperLeg_L" and info["roles"]["pelvis"] == "Hips"
     assert info["roles"]["right_wrist"] == "Hand_R" and info["roles_guessed"] == []
-    swapped = {**info["roles"], "left_hip": "UpperLeg_R", "right_hip": "UpperLeg_L"}
+    legs = [f"{s}_{p}" for s in ("left", "right") for p in ("hip", "knee", "ankle", "toe")]
+    swapped = {**info["roles"], **{r: info["roles"][r.replace("left", "x").replace("right", "left").replace("x", "right")]
+                                   for r in legs}}  # the whole legs swapped: a map the chains accept
     (tmp_path / "map.json").write_text(json.dumps(swapped))
     assert main(["info", "--joint-map", str(tmp_path / "map.json"), path]) == 0
     out = capsys.readouterr().out
@@ -372,7 +396,8 @@ def test_the_editor_opens_a_scrambled_rig_with_a_joint_map(mocap, tmp_path, monk
     path.write_text(text)
     truth = {role: f"bone{names.index(joint)}" for role, joint in
              roles_of(load(clip_path(mocap, BANDAI_WALK)).skeleton).by_name().items()}
-    wrong = {**truth, "left_hip": truth["right_hip"], "right_hip": truth["left_hip"]}
+    flip = {f"{a}_{p}": f"{b}_{p}" for a, b in (("left", "right"), ("right", "left")) for p in ("hip", "knee", "ankle", "toe")}
+    wrong = {**truth, **{r: truth[o] for r, o in flip.items()}}  # the legs swapped, chains intact
     s = Session(autosave=False)
     assert s.open([str(path)], wrong)
     s.wait()

@@ -408,36 +408,81 @@ def check_joint_map(joint_map, where: str = "joint map") -> dict:
 
 
 def read_joint_map(path) -> dict:
-    """A joint map file: a JSON object from role name to joint name."""
+    """A joint map file: a JSON object from role name to joint name (each role once)."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as e:
         raise RoleError(f"{path}: cannot read the joint map: {e.strerror or e}") from None
+
+    def once(pairs):
+        seen = {}
+        for key, value in pairs:
+            if key in seen:
+                line, col = _key_position(text, key, 2)
+                raise RoleError(f"{path}:{line}:{col}: role {key!r} is given twice in the joint map")
+            seen[key] = value
+        return seen
+
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=once)
     except json.JSONDecodeError as e:
         raise RoleError(f"{path}:{e.lineno}:{e.colno}: the joint map is not valid JSON: {e.msg}") from None
-    return check_joint_map(data, str(path))
+    try:
+        return check_joint_map(data, str(path))
+    except RoleError as e:
+        role = next((r for r in (data if isinstance(data, dict) else {}) if repr(r) in str(e)), None)
+        if role is None:
+            raise
+        line, col = _key_position(text, role)
+        raise RoleError(str(e).replace(f"{path}: ", f"{path}:{line}:{col}: ", 1)) from None
 
 
-def bind(skeleton: Skeleton, joint_map: dict | None = None, source: str | None = None) -> None:
+def _key_position(text: str, key: str, nth: int = 1) -> tuple[int, int]:
+    """Line and column (1-based) of the ``nth`` occurrence of ``"key":`` in a JSON text (1, 1 if absent)."""
+    found = [m.start() for m in re.finditer(re.escape(json.dumps(key)) + r"\s*:", text)]
+    if len(found) < nth:
+        return 1, 1
+    at = found[nth - 1]
+    return text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1
+
+
+def bind(skeleton: Skeleton, joint_map: dict | None = None, source: str | None = None) -> bool:
     """Attach a user's joint map and the file name to a skeleton (clears its cached roles).
+
+    A map none of whose joints the skeleton has is for another rig (a
+    command's other input) and is not applied.
+
+    Returns
+    -------
+    bool
+        Whether the map applies to this skeleton.
 
     Raises
     ------
     RoleError
-        When the map names a joint the skeleton does not have.
+        When the map names some of the skeleton's joints and others it does not have.
     """
     joint_map = check_joint_map(dict(joint_map or {}))
-    for role, joint in joint_map.items():
-        if joint not in skeleton.names:
-            where = f"{source}: " if source else ""
-            raise RoleError(f"{where}the joint map gives {role!r} as {joint!r}, which is not a joint of this "
-                            f"skeleton")
+    missing = {r: j for r, j in joint_map.items() if j not in skeleton.names}
+    applies = bool(joint_map) and len(missing) < len(joint_map)
     entry = _CACHE.get(skeleton)
+    if applies and missing:
+        source = source or (entry.source if entry else None)
+        where = f"{source}: " if source else ""
+        listed = ", ".join(f"{r!r} as {j!r}" for r, j in missing.items())
+        raise RoleError(f"{where}the joint map gives {listed}, which this skeleton does not have "
+                        "(its other joints are this skeleton's: a misspelt name?)")
+    joint_map = joint_map if applies else {}
     if entry is not None and entry.joint_map == joint_map and (source is None or entry.source == source):
-        return
+        return applies
     _CACHE[skeleton] = _Entry(joint_map, source if source is not None else (entry.source if entry else None))
+    return applies
+
+
+def roles_source(skeleton: Skeleton) -> str | None:
+    """The file a skeleton was read from, when :func:`bind` was told."""
+    entry = _CACHE.get(skeleton)
+    return entry.source if entry else None
 
 
 def detect(skeleton: Skeleton, pose: np.ndarray | None = None, joint_map: dict | None = None,
@@ -475,12 +520,47 @@ def detect(skeleton: Skeleton, pose: np.ndarray | None = None, joint_map: dict |
         top = known.get("neck", known.get("head"))
         if top is not None and _is_below(skeleton, top, known["pelvis"]):
             chain = [j for j in _chain(skeleton, known["pelvis"], top) if j != top]
+            ends_guessed = "pelvis" in guessed or ("neck" if "neck" in known else "head") in guessed
             for i, j in enumerate(chain):
                 known[f"spine_{i + 1}"] = j
+                if ends_guessed:  # the chain between guessed ends is a guess too
+                    guessed.add(f"spine_{i + 1}")
     order = ["pelvis"] + sorted((r for r in known if r.startswith("spine_")), key=lambda r: int(r[6:])) + [
         "neck", "head"] + list(SIDE_ROLES)
     joints = {r: int(known[r]) for r in order if r in known}
+    if mapped:
+        _check_mapped(skeleton, joints, set(mapped), source)
     return Roles(joints, frozenset(guessed & set(joints)), frozenset(mapped), skeleton.names, source)
+
+
+CHAINS = (("pelvis", "neck"), ("neck", "head"), *((f"{s}_{a}", f"{s}_{b}") for s in SIDES for a, b in (
+    ("hip", "knee"), ("knee", "ankle"), ("ankle", "toe"), ("clavicle", "shoulder"), ("shoulder", "elbow"),
+    ("elbow", "wrist"))), *(("pelvis", f"{s}_hip") for s in SIDES))
+"""Pairs of roles where the second hangs below the first."""
+
+
+def _check_mapped(skeleton: Skeleton, joints: dict, mapped: set, source: str | None) -> None:
+    """Refuse a joint map that makes no body: one joint in two roles, a limb out of its chain, a pelvis
+    above the joint the legs hang from (a game rig's ground root)."""
+    where = f"{source}: " if source else ""
+    names = skeleton.names
+    by_joint: dict = {}
+    for role, j in joints.items():
+        by_joint.setdefault(j, []).append(role)
+    for j, rs in by_joint.items():
+        if len(rs) > 1 and set(rs) & mapped:
+            raise RoleError(f"{where}the joint map makes {names[j]!r} both {' and '.join(rs)}: one joint, one role")
+    for top, low in CHAINS:
+        if top in joints and low in joints and {top, low} & mapped and not _is_below(skeleton, joints[low],
+                                                                                       joints[top]):
+            raise RoleError(f"{where}the joint map's {low} ({names[joints[low]]!r}) does not hang below its "
+                            f"{top} ({names[joints[top]]!r})")
+    hips = [joints.get(f"{s}_hip") for s in SIDES]
+    if "pelvis" in mapped and None not in hips:
+        both = next(j for j in _ancestors(skeleton, hips[0]) if j in _ancestors(skeleton, hips[1]))
+        if joints["pelvis"] != both and not _is_below(skeleton, joints["pelvis"], both):
+            raise RoleError(f"{where}the joint map's pelvis {names[joints['pelvis']]!r} is above {names[both]!r}, "
+                            f"the joint both legs hang from (a ground root is not the pelvis)")
 
 
 def roles_of(skeleton: Skeleton, pose: np.ndarray | None = None) -> Roles:
