@@ -70,3 +70,22 @@ def test_usage_errors_exit_2():
 def test_progress_is_not_printed_when_stderr_is_not_a_terminal(tmp_path):
     r = run("demo", "--out", str(tmp_path))
     assert r.stderr == ""
+
+
+def test_usage_mistakes_exit_2_and_info_describes_what_it_can(tmp_path, capsys):
+    """A --range after the last operation limits nothing (it was ignored); info on several files describes the
+    readable ones and gives one line for each that is not; rtedit's own other NPZ files say where they belong."""
+    from rtedit.edit.style_model import StyleModel  # noqa: F401  (the style file format exists)
+    from rtedit.io import save
+    from rtedit.synth import generate
+    walk = tmp_path / "walk.bvh"
+    save(generate("walk"), walk)
+    assert main(["edit", str(walk), "--scale", "1:0", "--range", "10:50", "-o", str(tmp_path / "o.bvh")]) == 2
+    assert "limits none: put it before the operations it limits" in capsys.readouterr().err
+    model = tmp_path / "model.npz"
+    assert main(["decompose", str(walk), "-o", str(model)]) == 0
+    capsys.readouterr()
+    assert main(["info", str(walk), str(model)]) == 1
+    out, err = capsys.readouterr()
+    assert out.startswith(f"{walk}: skeleton") and err.count("\n") == 1
+    assert "it is a decomposition (rtedit edit --model" in err

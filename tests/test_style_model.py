@@ -42,10 +42,11 @@ def _run(argv, capsys) -> dict:
     return json.loads(captured.out)
 
 
-def _error(argv, capsys) -> str:
-    code = main(argv)
+def _error(argv, capsys, code: int = 1) -> str:
+    """The one error line of a refused command: exit 1 for bad input, 2 for options that do not go together."""
+    got = main(argv)
     err = capsys.readouterr().err
-    assert code == 1 and "Traceback" not in err and err.count("\n") == 1, err
+    assert got == code and "Traceback" not in err and err.count("\n") == 1, err
     return err
 
 
@@ -191,16 +192,16 @@ def test_style_options_that_exclude_each_other_are_one_line(mocap, old_style, tm
     base, walk = _bandai(mocap, "run_normal"), _bandai(mocap, "walk_normal")
     out, style = str(tmp_path / "o.bvh"), str(old_style["style"])
     assert "exclude each other" in _error(["transfer", base, "--style-neutral", walk, "--style-model", style,
-                                           "-o", out], capsys)
+                                           "-o", out], capsys, 2)
     assert "give no STYLE file with --style-model" in _error(["transfer", base, walk, "--style-model", style,
-                                                              "-o", out], capsys)
-    assert "STYLE.bvh is missing" in _error(["transfer", base, "-o", out], capsys)
+                                                              "-o", out], capsys, 2)
+    assert "STYLE.bvh is missing" in _error(["transfer", base, "-o", out], capsys, 2)
     assert "--save-style needs --style-neutral" in _error(["transfer", base, walk, "--save-style",
-                                                           str(tmp_path / "s.npz"), "-o", out], capsys)
+                                                           str(tmp_path / "s.npz"), "-o", out], capsys, 2)
     assert "--timing style cannot be used" in _error(["transfer", base, walk, "--style-neutral", walk,
-                                                      "--timing", "style", "-o", out], capsys)
+                                                      "--timing", "style", "-o", out], capsys, 2)
     assert "--style-range cannot be used with --style-model" in _error(
-        ["transfer", base, "--style-model", style, "--style-range", "0:10", "-o", out], capsys)
+        ["transfer", base, "--style-model", style, "--style-range", "0:10", "-o", out], capsys, 2)
 
 
 def test_a_project_replays_a_learned_style(mocap, tmp_path, capsys):

@@ -10,12 +10,9 @@ import argparse
 import sys
 
 from rtedit.cli import commands
+from rtedit.cli.usage import UsageError
 
 PROG = "rtedit"
-
-
-class UsageError(Exception):
-    pass
 
 
 class _Parser(argparse.ArgumentParser):

@@ -3,6 +3,8 @@ heavy modules are imported inside ``run`` so start-up stays light."""
 
 from __future__ import annotations
 
+import sys
+
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json
 
@@ -18,13 +20,24 @@ def add_info(sub) -> None:
 def run_info(args) -> int:
     from rtedit.io.describe import describe, format_description
     from rtedit.pipeline import load_inputs
+    from rtedit.errors import RteditError
     joint_map = joint_map_from_args(args)
-    infos = [describe(path, load_inputs([path], joint_map)[0]) for path in args.files]
+    infos, failed = [], 0
+    for path in args.files:  # every readable file is described; each unreadable one is one line
+        try:
+            info = describe(path, load_inputs([path], joint_map)[0])
+        except RteditError as e:
+            if len(args.files) == 1:
+                raise
+            failed += 1
+            info = {"path": path, "error": str(e)}
+            print(f"rtedit: error: {e}", file=sys.stderr)
+        infos.append(info)
+        if not args.json and "error" not in info:
+            print(format_description(info), flush=True)
     if args.json:
         print_json(infos if len(infos) > 1 else infos[0])
-    else:
-        print("\n".join(format_description(i) for i in infos))
-    return 0
+    return 1 if failed else 0
 
 
 def run_demo_files(args) -> int:

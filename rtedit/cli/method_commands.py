@@ -8,9 +8,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from rtedit.cli import numbers
+from rtedit.cli import face_commands, numbers
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json, print_warnings
+from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
 from rtedit.motion.representations import REPRESENTATIONS
 
@@ -30,6 +31,7 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
     p.add_argument("--loop", type=numbers.number("loop"), default=1, metavar="N",
                    help="tile the base (first) clip, a looped cycle, to N cycles (default 1: as it is)")
     add_joint_map_option(p)
+    face_commands.add_stable_option(p)
 
 
 SHARE_MIN_DEGREES = 3.0
@@ -46,7 +48,7 @@ def feet_text(report: dict) -> str:
         text = f"foot slide {slide['after']:.1f} cm/s (clean-up off)"
     cm = slide["after"] / report["foot_slide_after"]["units_per_s"] if report["foot_slide_after"]["units_per_s"] else None
     ground = f"{round(feet['lowest'] * cm, 1) + 0.0:+.1f} cm" if cm else f"{feet['lowest']:+.3g} units"
-    return (f"{text} (base {slide['base']:.1f}); lowest foot {ground} from the base's ground; "
+    return (f"{text} (base {slide['base']:.1f}; cm for a 1.7 m body); lowest foot {ground} from the base's ground; "
             f"fastest knee {feet['knee_speed']:.0f} deg/s (base {feet['knee_speed_base']:.0f})")
 
 
@@ -122,8 +124,7 @@ def run_decompose(args) -> int:
         args.variance = 0.95
     if args.output and Path(args.output).suffix.lower() != ".npz":
         raise RteditError(f"{args.output}: a model is written as .npz")
-    from rtedit.pipeline import load_inputs
-    model = _fit(args, load_inputs(args.files), settings_from_args(args), _names(args.files))
+    model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
     if args.output:
         from rtedit.decompose.model_file import save_model
         save_model(model, args.output, force=args.force, inputs=tuple(args.files))
@@ -166,14 +167,22 @@ def add_transfer(sub) -> None:
                         "style takes every component, or those it was saved with)")
     p.add_argument("--align-dof", default="left_thigh", metavar="left_thigh|right_thigh|JOINT:CHANNEL",
                    help="signal for time warping: the thigh's angle in the body's sagittal plane (default "
-                        "left_thigh, the same on every rig) or one BVH channel, e.g. LeftUpLeg:Xrotation")
+                        "left_thigh, the same on every rig) or one BVH channel, e.g. LeftUpLeg:Xrotation; for "
+                        "marker takes the jaw opening (jaw, the default) or the distance of two markers, "
+                        "MARKER:MARKER")
     p.add_argument("--timing", choices=["base", "style"], default="base")
     p.add_argument("--range", type=numbers.frame_range, default=None, metavar="START:END",
                    help="frames (of the motion whose timing is kept) the transfer holds in")
     p.add_argument("--style-range", type=numbers.frame_range, default=None, metavar="START:END",
                    help="use only these frames of the style clip")
-    p.add_argument("--amount", type=numbers.number("amount"), default=1.0, metavar="LAMBDA",
+    p.add_argument("--amount", type=numbers.number("amount"), default=None, metavar="LAMBDA",
                    help="interpolation from base (0) to stylised (1), -10 to 10; default 1")
+    p.add_argument("--mix", type=face_commands.percent, default=None, metavar="PERCENT",
+                   help="the style's share in percent, the same as --amount PERCENT/100 (faces: neutral 70 %% + "
+                        "sad 30 %% is --mix 30 with BASE the neutral take)")
+    p.add_argument("--translate", action="store_true",
+                   help="marker takes: move BASE's emotion component(s) by the difference of their mean levels in "
+                        "STYLE and BASE (the paper's Fig. 6) instead of replacing them by STYLE's, time-warped")
     p.add_argument("--band", type=numbers.number("band"), default=None, metavar="N", help="DTW window in frames")
     _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
@@ -186,21 +195,21 @@ def add_transfer(sub) -> None:
 def _check_style_options(args) -> None:
     """A style clip, a neutral or a style file: the combinations that mean something, one line otherwise."""
     if args.style_neutral and args.style_model:
-        raise RteditError("--style-neutral and --style-model exclude each other: learn a style from a neutral, "
+        raise UsageError("--style-neutral and --style-model exclude each other: learn a style from a neutral, "
                           "or give a saved one")
     if args.style_model and args.style:
-        raise RteditError(f"{args.style}: give no STYLE file with --style-model (the style file holds the style)")
+        raise UsageError(f"{args.style}: give no STYLE file with --style-model (the style file holds the style)")
     if not args.style_model and not args.style:
-        raise RteditError("STYLE.bvh is missing (or give a saved style with --style-model)")
+        raise UsageError("STYLE.bvh is missing (or give a saved style with --style-model)")
     if args.save_style and not args.style_neutral:
-        raise RteditError("--save-style needs --style-neutral: a style is learned from a neutral and a style clip")
+        raise UsageError("--save-style needs --style-neutral: a style is learned from a neutral and a style clip")
     if args.save_style and Path(args.save_style).suffix.lower() != ".npz":
-        raise RteditError(f"{args.save_style}: a style is written as .npz")
+        raise UsageError(f"{args.save_style}: a style is written as .npz")
     if args.style_model and args.style_range is not None:
-        raise RteditError("--style-range cannot be used with --style-model: the style's frames were chosen when "
+        raise UsageError("--style-range cannot be used with --style-model: the style's frames were chosen when "
                           "it was learned")
     if (args.style_neutral or args.style_model) and args.timing != "base":
-        raise RteditError("--timing style cannot be used with a learned style: the result keeps the base's timing "
+        raise UsageError("--timing style cannot be used with a learned style: the result keeps the base's timing "
                           "(the style clip may be of another content)")
 
 
@@ -210,18 +219,27 @@ def run_transfer(args) -> int:
     from rtedit.io import save
     from rtedit.io.safe_write import check_output
     _check_style_options(args)
-    if Path(args.output).suffix.lower() != ".bvh":
-        raise RteditError(f"{args.output}: the transfer writes a .bvh file")
+    if args.amount is not None and args.mix is not None:
+        raise RteditError("--amount and --mix say the same (--mix P is --amount P/100): give one")
+    amount = args.mix if args.mix is not None else 1.0 if args.amount is None else args.amount
+    if Path(args.output).suffix.lower() not in (".bvh",) + face_commands.MARKER_SUFFIXES:
+        raise RteditError(f"{args.output}: the transfer writes a .bvh file (or .c3d, .trc, .npz for markers)")
     inputs = tuple(p for p in (args.base, args.style, args.style_neutral) if p)
     check_output(args.output, force=args.force, inputs=inputs + ((args.style_model,) if args.style_model else ()))
     if args.save_style:
         check_output(args.save_style, force=args.force, inputs=inputs + (args.output,))
     style_model = str(Path(args.style_model).resolve()) if args.style_model else None
     spec = TransferSpec(components=args.component, align_dof=args.align_dof, timing=args.timing, frames=args.range,
-                        amount=args.amount, band=args.band, neutral=bool(args.style_neutral), style_model=style_model)
-    settings = settings_from_args(args, ranges=(None, args.style_range) if args.style else (), transfer=spec)
-    data = pipeline.load_inputs(inputs)
+                        amount=amount, band=args.band, neutral=bool(args.style_neutral), style_model=style_model)
+    data = face_commands.load(args, inputs)
     _check_transfer_frames(args, data, inputs)
+    if face_commands.markers(data):
+        return face_commands.run_face_transfer(args, data, inputs, spec)
+    if Path(args.output).suffix.lower() != ".bvh":
+        raise RteditError(f"{args.output}: the transfer writes a .bvh file")
+    if args.translate:
+        raise RteditError("--translate is for marker takes (faces); a skeleton's style is replaced (6.8)")
+    settings = settings_from_args(args, ranges=(None, args.style_range) if args.style else (), transfer=spec)
     _check_cutoff(args, data, inputs)
     fitted = numbers.fit(data, settings, _names(inputs))
     print_warnings(fitted.warnings)
@@ -254,7 +272,7 @@ def run_transfer(args) -> int:
           + (f"; learned from {' and '.join(s['learned_from'])}" if "learned_from" in s else ""))
     for key, label in (("trunk_lean", "trunk lean"), ("knee_flexion", "knee flexion")):
         start = rep["neutral" if "neutral" in rep else "base"][key]
-        share = (f"{100 * rep['moved_share'][key]:.0f} % of " + ("the style's change" if "neutral" in rep
+        share = (f"{round(100 * rep['moved_share'][key]) + 0:.0f} % of " + ("the style's change" if "neutral" in rep
                                                                   else "the way")
                  if abs(rep["style"][key] - start) >= SHARE_MIN_DEGREES
                  else f"the style differs by under {SHARE_MIN_DEGREES:g} deg: no share")
@@ -326,6 +344,9 @@ def _parse_ops(ops, fade: float) -> list:
     """The edit records of the parsed options, each with the option as written (for messages)."""
     from rtedit.edit.operations import Replace, Scale, Translate
     out, frames = [], None
+    if ops and ops[-1][0] == "range":
+        raise UsageError(f"--range {ops[-1][1][0]}:{ops[-1][1][1]} comes after every operation and limits none: "
+                         "put it before the operations it limits")
     for kind, v in ops:
         if kind == "range":
             frames = v
@@ -370,20 +391,21 @@ def run_edit(args) -> int:
     from rtedit.io import save
     from rtedit.io.safe_write import check_output
     ext = Path(args.output).suffix.lower()
-    if ext not in (".bvh", ".npz", ".trc"):
-        raise RteditError(f"{args.output}: write .bvh (skeletons), .npz or .trc (points)")
+    if ext not in (".bvh", ".npz", ".trc", ".c3d"):
+        raise RteditError(f"{args.output}: write .bvh (skeletons), .npz, .trc or .c3d (points)")
     inputs = (args.file,) + ((args.model,) if args.model else ())
     check_output(args.output, force=args.force, inputs=inputs)
     ops = _parse_ops(args.ops, args.fade)
     records = [r for r, _, _ in ops]
     settings = settings_from_args(args)
-    data = pipeline.load_inputs([args.file])
+    data = face_commands.load(args, [args.file])
+    face_commands.check_output(args, data)
     if records:
         _check_cutoff(args, data, [args.file])
     if args.model:
         from rtedit.decompose.model_file import load_model
         from rtedit.decompose.project_into import project_into
-        model = project_into(load_model(args.model), data[0])
+        model = project_into(load_model(args.model), face_commands.projectable(data[0]))
     else:
         model = _fit(args, data, settings, _names([args.file]))
     _check_ops(ops, model, Path(args.file).name, data[0].n_frames)
@@ -464,13 +486,15 @@ def run_analyze(args) -> int:
     if args.plot:
         from rtedit.io.safe_write import check_output
         check_output(args.plot, force=args.force, inputs=tuple(args.files))
-    from rtedit.pipeline import load_inputs
-    data = load_inputs(args.files)
+    data = face_commands.load(args, args.files)
     if args.representations and args.variance is None:
         _check_representations_k(data, args.k, "-k")  # before the fit: it would be in vain
     model = _fit(args, data, settings_from_args(args), _names(args.files))
     out = {"components": component_table(model), **{k: v for k, v in _model_summary(model).items()
                                                      if k in ("frame_ranges", "clips", "n_components")}}
+    regions = face_commands.regions_summary(model)
+    if regions:
+        out["regions"] = regions
     if args.representations:
         out["representations"] = _representations(data, model.n_components_, args)
     if args.plot:
@@ -480,6 +504,8 @@ def run_analyze(args) -> int:
         print_json(out)
         return 0
     rows = out["components"]
+    if regions:
+        print("regions: " + ", ".join(f"{r} ({len(m)} markers)" for r, m in regions.items()))
     keys = [k for k in rows[0] if k not in ("component", "style")]
     print("component " + " ".join(f"{k:>22}" for k in keys))
     for r in rows:

@@ -14,6 +14,13 @@ from rtedit.io.safe_write import write_atomic
 POINTS_FORMAT = "rtedit-points/1"
 
 
+OTHER_NPZ = {
+    "rtedit-model/1": ": it is a decomposition (rtedit edit --model, rtedit render --components)",
+    "rtedit-style/1": ": it is a learned style (rtedit transfer BASE --style-model)",
+}
+"""rtedit's other NPZ files, and where they are used instead."""
+
+
 def read_npz_points(path: str) -> PointMotion:
     """Read an NPZ with ``positions`` (frames, points, 3) and ``fps``.
 
@@ -25,7 +32,8 @@ def read_npz_points(path: str) -> PointMotion:
     z = read_npz(path, PointFileError)
     fmt = z.text("format") if "format" in z else POINTS_FORMAT
     if fmt != POINTS_FORMAT:
-        z.fail("format", f"is {fmt[:40]!r}, not point data ({POINTS_FORMAT!r})")
+        z.fail("format", f"is {fmt[:40]!r}, not motion or point data ({POINTS_FORMAT!r})"
+               + OTHER_NPZ.get(fmt, ""))
     z.read_as(POINTS_FORMAT)
     return points_from(z)
 
