@@ -77,3 +77,26 @@ def test_the_command_line_reports_slide_before_and_after(mocap, tmp_path, capsys
     report = json.loads(capsys.readouterr().out)
     assert report["foot_clean_up"] is False and report["feet"]["lowest"] < 0
     assert report["foot_slide_after"]["cm_per_s"] == pytest.approx(report["foot_slide_before"]["cm_per_s"])
+
+
+def test_frames_an_edit_leaves_alone_come_out_unchanged(mocap, tmp_path):
+    """Default post-processing (filter, bone lengths, foot clean-up) on a ranged edit of Bandai's walk (straight
+    legs, six channels per joint) and a transfer at lambda 0. Before: frames 4 to 189 moved by up to 0.5 cm
+    (the legs' reach was capped short of the base's own straight legs) and the filter smoothed the base."""
+    from rtedit.io import load
+    from rtedit.motion.kinematics import height
+    walk = str(clip_path(mocap, "bandai/dataset-1_walk_normal_001.bvh"))
+    assert main(["edit", walk, "--range", "50:120", "--scale", "1:0", "-o", str(tmp_path / "e.bvh")]) == 0
+    base, edited = load(walk), load(tmp_path / "e.bvh")
+    h = height(base)
+    moved = np.abs(positions(edited) - positions(base)).max(axis=(1, 2))
+    # The low-pass filter's reach on the edit's own change: under 0.1 mm a few frames past the fades.
+    assert moved[:35].max() < 1e-4 * h and moved[135:].max() < 1e-4 * h, np.flatnonzero(moved > 1e-4 * h)
+    assert moved[60:110].max() > 0.01 * h  # the edit itself
+    assert main(["edit", walk, "--range", "50:120", "--scale", "1:0", "--no-filter", "-o", str(tmp_path / "n.bvh")]) == 0
+    moved = np.abs(positions(load(tmp_path / "n.bvh")) - positions(base)).max(axis=(1, 2))
+    assert moved[:44].max() < 1e-6 * h and moved[126:].max() < 1e-6 * h  # outside the range and its 0.2 s fades
+    run = str(clip_path(mocap, "cmu/35_17.bvh"))
+    cmu = str(clip_path(mocap, "cmu/35_01.bvh"))
+    assert main(["transfer", cmu, run, "--amount", "0", "-o", str(tmp_path / "a0.bvh")]) == 0
+    np.testing.assert_allclose(positions(load(tmp_path / "a0.bvh")), positions(load(cmu)), atol=1e-9 * h)

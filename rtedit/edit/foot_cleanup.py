@@ -95,7 +95,7 @@ def _two_bone(hip, knee, ankle, target, l1, l2, reach: float = 0.9999):
     d_vec = target - hip
     d = np.linalg.norm(d_vec, axis=-1, keepdims=True)
     u = d_vec / np.maximum(d, 1e-12)
-    d = np.clip(d, abs(l1 - l2) + 1e-9, min(reach, 0.9999) * (l1 + l2))
+    d = np.clip(d, abs(l1 - l2) + 1e-9, min(reach, 1.0) * (l1 + l2))
     pole = knee - hip
     pole = pole - np.sum(pole * u, -1, keepdims=True) * u
     pole /= np.maximum(np.linalg.norm(pole, axis=-1, keepdims=True), 1e-12)
@@ -197,7 +197,7 @@ def pin_feet(skeleton, points: np.ndarray, base: np.ndarray, contacts: dict[str,
         # No straighter than the base's or the edit's leg ever was: a leg near full stretch turns its knee fast.
         reach = max(float(np.linalg.norm(m[:, ankle] - m[:, hip], axis=-1).max()) for m in (base, points))
         reach /= sum(lengths)
-        legs.append((hip, knee, ankle, foot, goal, lengths, min(reach, 0.9999)))
+        legs.append((hip, knee, ankle, foot, goal, lengths, min(reach, 1.0)))
     body = rigid_bones(skeleton)
     body[roles.get("pelvis") or 0] = True
     out = points.copy()

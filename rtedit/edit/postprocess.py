@@ -1,8 +1,8 @@
 """Post-processing of an edited skeletal motion (the paper's 6.9), and the way
 back from edited joint positions to a Motion in the file's own frame.
 
-Order: put back the base's horizontal root path; low-pass filter
-(zero-phase Butterworth); restore bone lengths; foot clean-up (on unless
+Order: put back the base's horizontal root path; low-pass filter the
+edit's change (zero-phase Butterworth on the result minus the base); restore bone lengths; foot clean-up (on unless
 turned off): pin the feet during the base's contacts and keep them above
 the base's ground with two-joint IK; fit joint rotations (points
 inverse, twist from the base); turn back to the base's facing; put back
@@ -19,7 +19,7 @@ from rtedit.motion import facing as facing_mod
 from rtedit.edit.foot_cleanup import clean_feet
 from rtedit.motion.contacts import foot_contacts, foot_quality, foot_slide
 from rtedit.motion.filtering import lowpass
-from rtedit.motion.kinematics import body_path, bone_lengths, positions, restore_bone_lengths, rigid_bones
+from rtedit.motion.kinematics import body_height, bone_lengths, positions, restore_bone_lengths, rigid_bones
 from rtedit.motion.motion import Motion, concatenate
 from rtedit.motion.points_inverse import rotations_from_positions
 
@@ -31,7 +31,7 @@ class PostOptions:
     Attributes
     ----------
     filter : bool
-        Zero-phase 4th-order Butterworth low-pass on joint positions.
+        Zero-phase 4th-order Butterworth low-pass on the edit's change to the joint positions.
     cutoff : float
         Filter cutoff in Hz (default 6).
     bone_lengths : bool
@@ -83,20 +83,21 @@ def finish(points: np.ndarray, reference: Motion, options: PostOptions, *,
     fps = reference.fps
     base_points = positions(reference) if contacts_from is None else contacts_from
     contacts = foot_contacts(sk, base_points, fps)
+    body = body_height(sk, base_points)  # one scale for the base's slide and the result's
     report = {"bone_length_error_before": bone_length_error(sk, points),
-              "foot_slide_base": foot_slide(sk, base_points, fps, contacts)}
+              "foot_slide_base": foot_slide(sk, base_points, fps, contacts, body)}
     if options.filter:
-        # Filter the pose, not the base's root path, which is put back exactly.
-        path = body_path(reference) * np.array([1.0, 0.0, 1.0])
-        points = lowpass(points - path[:, None], fps, options.cutoff) + path[:, None]
+        # Filter what the edit changed, not the base: its own detail (foot strikes) and its path stay exact,
+        # and frames the edit left alone come out unchanged.
+        points = base_points + lowpass(points - base_points, fps, options.cutoff)
     if options.bone_lengths:
         points = restore_bone_lengths(sk, points)
-    report["foot_slide_before"] = foot_slide(sk, points, fps, contacts)
+    report["foot_slide_before"] = foot_slide(sk, points, fps, contacts, body)
     if options.foot_ik:
         points = clean_feet(sk, points, base_points, contacts, fps)
     motion = rotations_from_positions(points, reference)
     final = positions(motion)
-    report["foot_slide_after"] = foot_slide(sk, final, fps, contacts)
+    report["foot_slide_after"] = foot_slide(sk, final, fps, contacts, body)
     report["foot_clean_up"] = options.foot_ik
     report["feet"] = foot_quality(sk, base_points, final, fps)
     report["bone_length_error_after"] = bone_length_error(sk, final)

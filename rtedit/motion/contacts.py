@@ -50,14 +50,19 @@ def leg_length(skeleton: Skeleton) -> float:
 
 
 def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
-               contacts: dict[str, np.ndarray]) -> dict:
+               contacts: dict[str, np.ndarray], body: float | None = None) -> dict:
     """Horizontal travel of the feet while in contact.
 
     Returns
     -------
     dict
         ``units_per_s`` (file units per second of contact), ``cm_per_s``
-        (assuming a body 1.7 m tall), ``leg_per_s`` (leg lengths per second).
+        (assuming a body 1.7 m tall: BVH states no units), ``leg_per_s``
+        (leg lengths per second).
+    body : float, optional
+        The body height that sets the centimetres (file units); default the
+        height measured on ``global_positions``. Give the base's when
+        comparing a result with its base, so that both use one scale.
     """
     travel, time = 0.0, 0.0
     for side in SIDES:
@@ -68,7 +73,7 @@ def foot_slide(skeleton: Skeleton, global_positions: np.ndarray, fps: float,
         travel += float(step[both].sum())
         time += float(both.sum()) / fps
     per_s = travel / time if time > 0 else 0.0
-    metres_per_unit = ASSUMED_BODY_HEIGHT_M / body_height(skeleton, global_positions)
+    metres_per_unit = ASSUMED_BODY_HEIGHT_M / (body if body else body_height(skeleton, global_positions))
     return {"units_per_s": per_s, "cm_per_s": 100.0 * per_s * metres_per_unit,
             "leg_per_s": per_s / leg_length(skeleton), "contact_s": time}
 
