@@ -21,6 +21,7 @@ from pathlib import Path
 
 from rtedit.decompose import MotionICA
 from rtedit.decompose.features import FeatureData, features
+from rtedit.decompose.marker_takes import join_takes
 from rtedit.decompose.model_file import load_model
 from rtedit.decompose.prepare import join
 from rtedit.edit.operations import EditError
@@ -29,12 +30,15 @@ from rtedit.edit.result import clip_result
 from rtedit.edit.settings import Settings
 from rtedit.edit.stack import EditResult, EditStack
 from rtedit.edit.style_model import StyleModel, give_style, load_style, project_base
+from rtedit.edit.face_emotion import transfer_emotion
 from rtedit.edit.transfer import TransferResult, stylise
 from rtedit.errors import MotionError, RteditError
+from rtedit.face.regions import with_face_regions
 from rtedit.io import load
 from rtedit.motion import roles
 from rtedit.motion.loops import tile
 from rtedit.motion.motion import Motion
+from rtedit.motion.point_motion import PointMotion
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,7 +96,7 @@ def load_inputs(paths, joint_map: dict | None = None) -> list:
     other inputs of a cross-rig transfer alone); a map that fits no input
     is refused.
     """
-    out = [load(p) for p in paths]
+    out = [_with_regions(load(p)) for p in paths]
     _bind_all(out, joint_map, [str(p) for p in paths])
     return out
 
@@ -112,17 +116,36 @@ def _bind_all(data: list, joint_map: dict | None, sources: list | None = None) -
                               "it is for another skeleton")
 
 
+def _with_regions(data):
+    """Marker files name no regions (C3D, TRC): markers named as rtedit's face layout names them take its own."""
+    return with_face_regions(data) if isinstance(data, PointMotion) else data
+
+
+def _marker_takes(data: list) -> bool:
+    return bool(data) and all(isinstance(d, PointMotion) and d.kind == "markers" for d in data)
+
+
 def features_of(data: list, settings: Settings, names: tuple | None = None) -> FeatureData:
-    """Prepare and join skeletal motions, or take one point motion's features.
+    """Prepare and join skeletal motions or marker takes, or take one particle motion's features.
+
+    Marker takes (faces) join when they hold the same markers; with a
+    stable region their head motion is taken off first
+    (:func:`rtedit.decompose.marker_takes.join_takes`).
 
     Raises
     ------
     RteditError
-        For several point motions: markers and particles of two files do
-        not correspond.
+        For several particle motions (particles of two simulations do not
+        correspond), skeletons with point data, marker takes of other
+        markers.
     """
     dec, prep = settings.decomposition, settings.prepare
     bind_joint_map(data, settings)
+    if _marker_takes(data):
+        if settings.transfer is not None and settings.transfer.learned:
+            raise RteditError("a style learned from a neutral (--style-neutral, --style-model) is for skeletons; "
+                              "for faces join the base and the emotion's take (rtedit transfer BASE EMOTION)")
+        return join_takes(data, names=names, ranges=prep.frames_for(len(data)), resample=prep.resample)
     if settings.transfer is not None and settings.transfer.neutral:
         data, names, prep = _style_inputs(data, names, prep)
     if data and all(isinstance(d, Motion) for d in data):
@@ -136,7 +159,9 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     if any(getattr(d, "kind", "skeleton") == "particles" for d in data):
         raise RteditError("particle motions cannot be joined: particles of two simulations do not correspond "
                           "(decompose one at a time)")
-    raise RteditError("only skeletal motions can be joined; decompose one marker file at a time")
+    if any(isinstance(d, Motion) for d in data):
+        raise RteditError("a skeleton joins only with skeletons, and marker takes only with marker takes")
+    raise RteditError("these point motions cannot be joined: join skeletons, or marker takes of the same markers")
 
 
 def _style_inputs(data: list, names: tuple | None, prep):
@@ -212,8 +237,12 @@ def produce(model: MotionICA, records, settings: Settings, data: list | None = N
         tr = give_style(style, projected, settings.transfer, edited, post=settings.post, pure=settings.pure)
         return Outcome(projected.model, edited, tr.motion, tr, fitted_warnings)
     edited = EditStack(records).replay(model, pure=settings.pure, load_model=load_model)
+    takes = getattr(model.data_, "takes", ())
     if settings.transfer is not None:
-        tr = stylise(model, settings.transfer, edited, post=settings.post, pure=settings.pure)
+        if takes:
+            tr = transfer_emotion(model, settings.transfer, edited, pure=settings.pure)
+        else:
+            tr = stylise(model, settings.transfer, edited, post=settings.post, pure=settings.pure)
         return Outcome(model, edited, tr.motion, tr, fitted_warnings)
     clip = settings.output_clip
     if not 0 <= clip < len(model.data_.frame_ranges):
@@ -222,7 +251,12 @@ def produce(model: MotionICA, records, settings: Settings, data: list | None = N
         clips = model.data_.clips  # the input as prepared from: tiled when the settings loop it
         original = clips[clip].original if clips and clip < len(clips) else data[clip]
         return Outcome(model, edited, original, None, fitted_warnings)
-    return Outcome(model, edited, clip_result(model, edited.x, clip, settings.post), None, fitted_warnings)
+    if not records and clip < len(takes):
+        return Outcome(model, edited, takes[clip].original, None, fitted_warnings)  # the take as read, gaps and all
+    result = clip_result(model, edited.x, clip, settings.post)
+    if clip < len(takes):
+        result = takes[clip].restore(result)  # the take's own head motion back
+    return Outcome(model, edited, result, None, fitted_warnings)
 
 
 def run(inputs, settings: Settings, records=(), *, names: tuple | None = None) -> Outcome:

@@ -60,10 +60,12 @@ def regions_of(data) -> dict[str, np.ndarray]:
     """Point indices (rows of the position array) of each region.
 
     Skeletons: legs, arms, spine and head (by joint role, End Sites
-    excluded). Markers: the file's own regions.
+    excluded). Markers: the file's own regions (a face's mouth, upper lip,
+    lower lip, jaw, brows, eyelids, cheeks, forehead: rtedit's layout or an
+    NPZ's own) but the ``stable`` markers, which only fix the head's frame.
     """
     if data.representation == "markers":
-        return {k: np.array(v) for k, v in data.reference.regions.items()}
+        return {k: np.array(v) for k, v in data.reference.regions.items() if k != "stable" and len(v)}
     sk = data.reference.skeleton
     row = {int(j): k for k, j in enumerate(point_joints(sk))}
     return {region: np.array([row[j] for j in joints], dtype=np.int64)
