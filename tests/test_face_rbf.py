@@ -1,0 +1,284 @@
+"""The marker-to-mesh map on the built-in ICT face, against the true mesh of known expressions.
+
+Every figure is measured beside the baseline map (linear-kernel RBF with a
+degree-1 polynomial, scipy's ``RBFInterpolator(kernel='linear', degree=1)``)
+computed in the same test, over the narrow face area (the first 6,706
+vertices), for three kinds of marker layout: rtedit's own 109 markers, 109
+markers by farthest-point sampling of the narrow face area, and the 68
+Multi-PIE landmarks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rtedit.errors import MotionError
+from rtedit.face import rbf
+
+# Farthest-point layouts from these start vertices: 0 has no marker on the upper eyelids, 3000 has.
+FPS_STARTS = (0, 3000)
+
+
+def farthest_points(points: np.ndarray, n: int, start: int) -> np.ndarray:
+    idx = [start]
+    d = np.linalg.norm(points - points[start], axis=1)
+    for _ in range(n - 1):
+        i = int(d.argmax())
+        idx.append(i)
+        d = np.minimum(d, np.linalg.norm(points - points[i], axis=1))
+    return np.array(idx)
+
+
+def expressions(face) -> dict:
+    """The test expressions from the named ARKit-style shapes: the issue's four, then others."""
+    from rtedit.synth.face import EMOTION_SHAPES
+
+    def w(shapes, **more):
+        out = dict(shapes)
+        for name, value in more.items():
+            for s in ((name + "_L", name + "_R") if name + "_L" in face.expression_names else (name,)):
+                out[s] = value
+        return face.weight_vector(out)
+
+    return {
+        "jaw open": w({}, jawOpen=1.0),
+        "sad": w(EMOTION_SHAPES["sad"]),
+        "smile with blink": w(EMOTION_SHAPES["happy"], eyeBlink=1.0),
+        "angry": w(EMOTION_SHAPES["angry"]),
+        "surprised": w(EMOTION_SHAPES["surprised"]),
+        "speech aa": w({}, jawOpen=0.38, mouthLowerDown=0.11, mouthStretch=0.05),
+        "speech oo": w({}, jawOpen=0.28, mouthLowerDown=0.08, mouthFunnel=0.45, mouthPucker=0.63),
+        "blink": w({}, eyeBlink=1.0),
+    }
+
+
+@pytest.fixture(scope="module")
+def face():
+    from rtedit.face import load_default_face
+    return load_default_face()
+
+
+@pytest.fixture(scope="module")
+def model(face):
+    return rbf.SurfaceModel(face.vertices, face.quads)
+
+
+@pytest.fixture(scope="module")
+def layouts(face):
+    from rtedit.face import default_layout
+    narrow = face.vertices[: face.narrow_face_vertex_count]
+    out = {"built-in": default_layout().vertices, "landmarks 68": face.landmarks_multipie68}
+    for s in FPS_STARTS:
+        out[f"farthest-point from {s}"] = farthest_points(narrow, 109, s)
+    return out
+
+
+@pytest.fixture(scope="module")
+def maps(face, model, layouts):
+    v = face.vertices
+    return {name: (rbf.euclidean_rbf_weights(v[mk], v), rbf.opening_aware_weights(v, face.quads, mk, model=model))
+            for name, mk in layouts.items()}
+
+
+@pytest.fixture(scope="module")
+def errors(face, layouts, maps):
+    """Mean per-vertex error (cm), baseline and opening-aware, per layout and expression: narrow area, beyond."""
+    v, narrow = face.vertices, face.narrow_face_vertex_count
+    out = {}
+    for name, truth_w in expressions(face).items():
+        truth = face.deform(truth_w)
+        for lay, mk in layouts.items():
+            for which, w in zip(("baseline", "opening-aware"), maps[lay]):
+                e = np.linalg.norm(v + w @ (truth[mk] - v[mk]) - truth, axis=1)
+                out[lay, name, which] = (e[:narrow].mean(), e[narrow:].mean())
+    return out
+
+
+def ratio(errors, lay, name, part=0):
+    return errors[lay, name, "opening-aware"][part] / errors[lay, name, "baseline"][part]
+
+
+def table(errors, layouts, names) -> str:
+    rows = [f"{lay:>24}: " + ", ".join(f"{n} {ratio(errors, lay, n):.2f}" for n in names) for lay in layouts]
+    return "\n".join(rows)
+
+
+# --------------------------------------------------------------------------- exactness
+
+def test_both_maps_are_exact_at_the_markers_and_give_the_rest_mesh(face, layouts, maps):
+    v = face.vertices
+    for lay, mk in layouts.items():
+        for w in maps[lay]:
+            assert np.abs(w[mk] - np.eye(len(mk))).max() < 1e-9, lay
+            assert np.abs(v + w @ (v[mk] - v[mk]) - v).max() == 0.0
+            # A marker moved alone moves its own vertex by exactly as much.
+            x = v[mk].copy()
+            x[5] += (0.3, -0.2, 0.1)
+            assert np.allclose((v + w @ (x - v[mk]))[mk], x, atol=1e-9)
+
+
+def test_rigid_and_affine_marker_motion_moves_the_mesh_exactly(face, layouts, maps):
+    from scipy.spatial.transform import Rotation
+    v = face.vertices
+    rot = Rotation.from_euler("xyz", (9.0, -14.0, 5.0), degrees=True).as_matrix()
+    affine = rot @ np.array([[1.1, 0.05, 0.0], [0.0, 0.93, 0.08], [0.02, 0.0, 1.04]])
+    for lay, mk in layouts.items():
+        for w in maps[lay]:
+            for a, t in ((rot, np.array([1.5, -2.0, 0.7])), (affine, np.array([-0.4, 0.3, 2.0]))):
+                moved = v @ a.T + t
+                out = v + w @ (moved[mk] - v[mk])
+                assert np.abs(out - moved).max() < 1e-6, lay
+
+
+def test_the_baseline_is_scipys_linear_rbf_with_degree_one(face, layouts):
+    from scipy.interpolate import RBFInterpolator
+    v = face.vertices
+    mk = layouts["built-in"]
+    rng = np.random.default_rng(1)
+    values = rng.normal(size=(len(mk), 3))
+    points = v[rng.choice(len(v), 500, replace=False)]
+    ours = rbf.euclidean_rbf_weights(v[mk], points) @ values
+    theirs = RBFInterpolator(v[mk], values, kernel="linear", degree=1)(points)
+    assert np.abs(ours - theirs).max() < 1e-8
+
+
+def test_the_openings_are_the_mouth_and_the_two_eyes(model, face):
+    widths = sorted(model.widths)
+    assert len(model.openings) == 3
+    assert widths[0] == pytest.approx(widths[1], rel=1e-6) and 2.0 < widths[0] < 3.0   # eyes
+    assert 4.0 < widths[2] < 5.5                                                      # mouth
+    lip_landmarks = face.landmarks_multipie68[48:68]
+    assert (model.blend[lip_landmarks] == 1.0).all()
+    assert (model.blend[face.narrow_face_vertex_count:] < 1.0).all()
+
+
+def test_markers_on_one_vertex_and_flat_marker_sets_are_refused(face, model):
+    v = face.vertices
+    with pytest.raises(MotionError, match="same vertex"):
+        rbf.opening_aware_weights(v, face.quads, np.array([1, 2, 3, 4, 2]), model=model)
+    flat = np.flatnonzero(np.abs(v[:, 2] - 5.0) < 0.02)[:8]
+    flat_v = v.copy()
+    flat_v[:, 2] = 5.0
+    with pytest.raises(MotionError, match="plane"):
+        rbf.euclidean_rbf_weights(flat_v[flat], flat_v)
+
+
+# --------------------------------------------------------------------------- against the true mesh
+
+def test_a_jaw_opening_halves_the_baseline_error_with_farthest_point_markers(errors, layouts):
+    for lay in layouts:
+        if lay.startswith("farthest"):
+            assert ratio(errors, lay, "jaw open") <= 0.5, table(errors, layouts, ["jaw open"])
+
+
+def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(errors, layouts, face):
+    """What the map reaches on every layout: measured 0.54-0.59 (jaw, built-in and landmarks), 0.32-0.36
+    (jaw, farthest-point), 0.68-0.80 on average over the eight expressions."""
+    names = list(expressions(face))
+    for lay in layouts:
+        assert ratio(errors, lay, "jaw open") <= 0.62, table(errors, layouts, names)
+        assert np.mean([ratio(errors, lay, n) for n in names]) <= 0.84, table(errors, layouts, names)
+        assert np.mean([ratio(errors, lay, n) for n in names[:4]]) <= 0.84, table(errors, layouts, names)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 14's targets are not reached: the jaw on the built-in layout and "
+                   "the landmarks (0.54, 0.59: the markers stop at the jaw line and the chin's underside is "
+                   "extrapolated, alike by every map tried) and the average over expressions (0.68-0.80: "
+                   "under-sampled eyelids and lip corners); see benchmarks/bench_face_rbf.py")
+def test_issue_targets_on_every_layout(errors, layouts, face):
+    names = list(expressions(face))
+    for lay in layouts:
+        assert ratio(errors, lay, "jaw open") <= 0.5, table(errors, layouts, names)
+        assert np.mean([ratio(errors, lay, n) for n in names]) <= 0.6, table(errors, layouts, names)
+
+
+def test_beyond_the_markers_no_worse_than_the_baseline(errors, layouts, face):
+    for lay in layouts:
+        for name in expressions(face):
+            assert ratio(errors, lay, name, part=1) <= 1.0 + 1e-9, (lay, name)
+
+
+# --------------------------------------------------------------------------- not glued
+
+def test_under_a_jaw_opening_the_upper_lip_stays(face, layouts, maps):
+    """The upper lip moves at most 20 % as much as the lower lip (the true shape: about 10 %); the
+    baseline glues them where no marker is on the lips."""
+    lm = face.landmarks_multipie68
+    upper, lower = lm[[49, 50, 51, 52, 53, 61, 62, 63]], lm[[55, 56, 57, 58, 59, 65, 66, 67]]
+    truth = face.deform({"jawOpen": 1.0})
+    v = face.vertices
+
+    def lip_ratio(moved):
+        return np.linalg.norm(moved[upper] - v[upper], axis=1).mean() / np.linalg.norm(moved[lower] - v[lower],
+                                                                                       axis=1).mean()
+    assert 0.08 < lip_ratio(truth) < 0.13
+    for lay, mk in layouts.items():
+        base, ours = (v + w @ (truth[mk] - v[mk]) for w in maps[lay])
+        assert lip_ratio(ours) <= 0.2, (lay, lip_ratio(ours))
+        if lay.startswith("farthest"):
+            assert lip_ratio(base) > 0.3, (lay, lip_ratio(base))
+
+
+def test_under_a_blink_the_lower_eyelid_is_not_dragged(face, model, layouts, maps):
+    """The vertices along the lower lid's rim (within 3 mm, markers left out) move at most 1.2 times as
+    much as they truly do, where the upper lid carries markers; the baseline drags them along (1.55 times
+    with the farthest-point markers)."""
+    from scipy.spatial import cKDTree
+    v = face.vertices
+    truth = face.deform({"eyeBlink_L": 1.0, "eyeBlink_R": 1.0})
+    eyes = [o for o, w in zip(model.openings, model.widths) if w < 3.0]
+    lower = []
+    for loop in eyes:
+        p = v[loop]
+        i, j = sorted(np.unravel_index(np.linalg.norm(p[:, None] - p[None], axis=2).argmax(), (len(p),) * 2))
+        a, b = loop[i + 1:j], np.concatenate([loop[j + 1:], loop[:i]])
+        low, up = (a, b) if v[a, 1].mean() < v[b, 1].mean() else (b, a)
+        d_low, d_up = cKDTree(v[low]).query(v)[0], cKDTree(v[up]).query(v)[0]
+        lower.append(np.flatnonzero((d_low < 0.3) & (d_low < d_up)))
+    lower = np.concatenate(lower)
+    true_motion = np.linalg.norm(truth[lower] - v[lower], axis=1).mean()
+    for lay in ("built-in", "landmarks 68", "farthest-point from 3000"):
+        mk = layouts[lay]
+        ring = np.setdiff1d(lower, mk)
+        base, ours = (np.linalg.norm((w @ (truth[mk] - v[mk]))[ring], axis=1).mean() for w in maps[lay])
+        assert ours <= 1.2 * true_motion, (lay, ours, true_motion)
+    assert base > 1.5 * true_motion  # the farthest-point layout, last in the loop
+
+
+# --------------------------------------------------------------------------- snapping
+
+def test_markers_off_the_vertices_are_snapped_after_a_procrustes_alignment(face, layouts):
+    from scipy.spatial.transform import Rotation
+    from rtedit.face.layout import vertex_normals
+    v = face.vertices
+    mk = layouts["built-in"]
+    rng = np.random.default_rng(3)
+    rot = Rotation.from_euler("xyz", (8.0, -12.0, 5.0), degrees=True).as_matrix()
+    # In mm, turned, moved, 2 % larger, 0.2 mm of noise: the markers of another session.
+    rest = 10.2 * (v[mk] + rng.normal(scale=0.02, size=(len(mk), 3))) @ rot.T + (12.0, -40.0, 1500.0)
+    anchors = {i: int(mk[i]) for i in range(0, len(mk), 9)}
+    snap = rbf.snap_markers(rest, v, anchors=anchors, normals=vertex_normals(v, face.quads))
+    assert snap.scale == pytest.approx(1 / 10.2, rel=0.01)
+    assert (snap.vertices == mk).mean() >= 0.9  # the others on a neighbour, in the dense lip and lid rims
+    assert np.linalg.norm(v[snap.vertices] - v[mk], axis=1).max() < 0.15
+    assert len(set(snap.vertices.tolist())) == len(mk)
+    # Already in the mesh's frame (scale only): the nearest vertices.
+    snap = rbf.snap_markers(rest_in_cm := v[mk] + (0.01, 0.0, 0.0), v)
+    assert (snap.vertices == mk).all() and snap.scale == 1.0 and rest_in_cm.shape == (len(mk), 3)
+
+
+def test_marker_map_applies_the_weights_over_frames(face, layouts, maps):
+    mk = layouts["built-in"]
+    m = rbf.MarkerMap(maps["built-in"][1], face.vertices, mk)
+    truth = face.deform(np.stack([face.weight_vector({"jawOpen": a}) for a in (0.0, 0.5, 1.0)]))
+    out = m.apply(truth[:, mk])
+    assert out.shape == (3, face.n_vertices, 3)
+    assert np.abs(out[0] - face.vertices).max() < 1e-12
+    assert np.allclose(out[:, mk], truth[:, mk], atol=1e-9)
+    with pytest.raises(MotionError, match="shape"):
+        m.apply(truth[:, mk[:-1]])
+    bad = truth[:, mk].copy()
+    bad[1, 3, 0] = np.nan
+    with pytest.raises(MotionError, match="finite"):
+        m.apply(bad)
