@@ -163,6 +163,9 @@ def pin_feet(skeleton, points: np.ndarray, base: np.ndarray, contacts: dict[str,
              ground: float | None = None, blend_s: float = 0.1) -> np.ndarray:
     """Keep each foot as still as the base's during its contacts, and above the ground, by two-joint IK.
 
+    A body whose lowest foot is under the ground is first raised (it stands
+    too low for its legs), eased in time.
+
     Through each contact the ankle follows the base's ankle, moved by the
     result's mean offset from it over that contact (:func:`_pinned_goal`);
     the pin eases in and out over ``blend_s`` seconds. On every frame the
@@ -184,6 +187,13 @@ def pin_feet(skeleton, points: np.ndarray, base: np.ndarray, contacts: dict[str,
     roles = roles_of(skeleton, points[0])
     scale = float(np.ptp(base.reshape(-1, 3), axis=0).max()) or 1.0
     untouched = np.abs(points - base).max(axis=(1, 2)) <= 1e-9 * scale
+    body = rigid_bones(skeleton)
+    body[roles.get("pelvis") or 0] = True
+    if ground is not None:  # a body whose lowest foot is under the ground stands too low: raise it, eased
+        feet = [k for s in ("left", "right") for j in [roles[f"{s}_ankle"]] for k in [j] + skeleton.descendants(j)]
+        points = points.copy()
+        rise = _eased(np.maximum(ground - points[:, feet, 1].min(axis=1), 0.0), ramp)
+        points[:, body, 1] += np.where(untouched, 0.0, rise)[:, None]  # frames the edit left alone stay
     legs = []
     for side in SIDES:
         hip, knee, ankle = roles.require(*(f"{side.lower()}_{p}" for p in ("hip", "knee", "ankle")),
@@ -198,10 +208,8 @@ def pin_feet(skeleton, points: np.ndarray, base: np.ndarray, contacts: dict[str,
         reach = max(float(np.linalg.norm(m[:, ankle] - m[:, hip], axis=-1).max()) for m in (base, points))
         reach /= sum(lengths)
         legs.append((hip, knee, ankle, foot, goal, lengths, min(reach, 1.0)))
-    body = rigid_bones(skeleton)
-    body[roles.get("pelvis") or 0] = True
     out = points.copy()
-    out[:, body, 1] -= _pelvis_drop(points, legs, ramp)[:, None]
+    out[:, body, 1] -= np.where(untouched, 0.0, _pelvis_drop(points, legs, ramp))[:, None]
     lowered = out.copy()
     for hip, knee, ankle, foot, goal, (l1, l2), reach in legs:
         new_knee, new_ankle = _two_bone(lowered[:, hip], lowered[:, knee], lowered[:, ankle], goal, l1, l2,
@@ -224,11 +232,17 @@ def _pelvis_drop(points: np.ndarray, legs: list, ramp: int) -> np.ndarray:
         flat = np.sum((goal[:, [0, 2]] - h[:, [0, 2]]) ** 2, axis=-1)
         rise = np.sqrt(np.maximum((reach * (l1 + l2)) ** 2 - flat, 0.0))
         need = np.maximum(need, h[:, 1] - goal[:, 1] - rise - 1e-6 * (l1 + l2))  # not for rounding errors
+    return _eased(need, ramp)
+
+
+def _eased(need: np.ndarray, ramp: int) -> np.ndarray:
+    """A non-negative per-frame amount (n_frames,), reached ``ramp`` frames early and left as late, smoothly;
+    never below ``need``."""
     if not need.any():
         return need
     width = 2 * ramp + 1
     padded = np.pad(need, ramp, mode="edge")
-    held = np.lib.stride_tricks.sliding_window_view(padded, width).max(axis=-1)  # lowered before it is needed
+    held = np.lib.stride_tricks.sliding_window_view(padded, width).max(axis=-1)  # in place before it is needed
     kernel = np.hanning(width + 2)[1:-1]
     eased = np.convolve(np.pad(held, ramp, mode="edge"), kernel / kernel.sum(), mode="valid")
     return np.maximum(eased, need)
