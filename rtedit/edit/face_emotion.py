@@ -56,7 +56,7 @@ EMOTION_SHARE = 0.2
 """``auto`` takes the best style score and every component scoring at least this share of it."""
 
 SHARE_MIN = 0.05
-"""Below this difference (markers' units) between the style's and the base's region figure, no share is given."""
+"""Below this RMS move (markers' units) of a region's mean pose from the base's to the style's, no share is given."""
 
 
 def emotion_components(components, scores: np.ndarray) -> tuple:
@@ -118,9 +118,11 @@ def region_figures(base: np.ndarray, style: np.ndarray, result: np.ndarray, regi
     -------
     dict
         ``base`` / ``style`` / ``result``: per region, the RMS distance of
-        the region's markers from the base's mean pose; ``moved_share``:
-        ``(result - base) / (style - base)`` of that figure (``None`` where
-        style and base differ by under :data:`SHARE_MIN`); ``d_region``:
+        the region's markers from the base's mean pose; ``moved_share``: how
+        far the region's mean pose went from the base's toward the style's
+        (the result's move projected on the style's, as a share of it:
+        ``lambda`` for a mix; ``None`` where the style's mean pose is under
+        :data:`SHARE_MIN` from the base's); ``d_region``:
         per region, Eq. 4 between result and base, result and style, style
         and base.
     """
@@ -128,13 +130,12 @@ def region_figures(base: np.ndarray, style: np.ndarray, result: np.ndarray, regi
     rest = base.mean(axis=0, keepdims=True)
     out = {"base": {}, "style": {}, "result": {}, "moved_share": {}, "d_region": {}}
     for region, idx in regions.items():
-        figures = {}
         for key, x in (("base", base), ("style", style), ("result", result)):
-            figures[key] = float(np.sqrt(np.mean(np.sum((x[:, idx] - rest[:, idx]) ** 2, axis=-1))))
-            out[key][region] = figures[key]
-        gap = figures["style"] - figures["base"]
-        out["moved_share"][region] = (float((figures["result"] - figures["base"]) / gap)
-                                      if abs(gap) >= SHARE_MIN else None)
+            out[key][region] = float(np.sqrt(np.mean(np.sum((x[:, idx] - rest[:, idx]) ** 2, axis=-1))))
+        way = (style[:, idx].mean(axis=0) - rest[0, idx]).reshape(-1)
+        went = (result[:, idx].mean(axis=0) - rest[0, idx]).reshape(-1)
+        length = np.sqrt(np.mean(way ** 2) * 3)  # RMS over the region's markers of the mean pose's move
+        out["moved_share"][region] = float(went @ way / (way @ way)) if length >= SHARE_MIN else None
         out["d_region"][region] = {"result_to_base": d_region(result, base, idx),
                                    "result_to_style": d_region(result, style, idx),
                                    "style_to_base": d_region(style, base, idx)}
