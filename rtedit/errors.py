@@ -39,7 +39,11 @@ class BVHParseError(FileFormatError):
 
 
 class PointFileError(FileFormatError):
-    """A marker or particle file (NPZ, C3D, TRC) is malformed."""
+    """A marker or particle file (NPZ, C3D, TRC, OpenFace CSV) is malformed."""
+
+
+class MeshFileError(FileFormatError):
+    """A mesh file (OBJ) is malformed."""
 
 
 class MotionError(RteditError, ValueError):

@@ -16,15 +16,20 @@ from rtedit.errors import FileFormatError, OutputPathError
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 
-READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc"}
+READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc", ".csv": "openface"}
 WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc", ".c3d")}
 
 
 def load(path: str | os.PathLike):
     """Read a motion file: BVH and rtedit-motion NPZ -> :class:`~rtedit.motion.Motion`;
-    point NPZ, C3D, TRC -> :class:`~rtedit.motion.point_motion.PointMotion`."""
+    point NPZ, C3D, TRC and OpenFace CSV (68 landmarks, :mod:`rtedit.io.openface`) ->
+    :class:`~rtedit.motion.point_motion.PointMotion`."""
     path = os.fspath(path)
     ext = Path(path).suffix.lower()
+    if ext not in READERS and os.path.isfile(path):
+        from rtedit.io.openface import is_openface_csv, read_openface_csv
+        if is_openface_csv(path):  # an OpenFace track under another name (.txt, none)
+            return read_openface_csv(path)
     if ext not in READERS:
         known = ", ".join(sorted(READERS))
         raise FileFormatError(f"unknown file type {ext or '(no extension)'!r}; rtedit reads {known}", path)
@@ -33,6 +38,9 @@ def load(path: str | os.PathLike):
     if ext == ".bvh":
         from rtedit.io.bvh_reader import read_bvh
         return read_bvh(path)
+    if ext == ".csv":
+        from rtedit.io.openface import read_openface_csv
+        return read_openface_csv(path)
     from rtedit.io import point_files
     if ext == ".npz":
         from rtedit.io.npz_motion import MOTION_FORMAT, npz_format, read_npz_motion
