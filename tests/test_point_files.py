@@ -40,7 +40,7 @@ def test_npz_without_format_key_but_with_positions_is_point_data(tmp_path):
     ({"positions": np.zeros((3, 2)), "fps": 30.0}, "shape"),
     ({"positions": np.zeros((3, 2, 3))}, "key 'fps' is missing"),
     ({"positions": np.zeros((3, 2, 3)), "fps": -1.0}, "positive"),
-    ({"positions": np.zeros((3, 2, 3)), "fps": 30.0, "format": np.array("rtedit-model/1")}, "not point data"),
+    ({"positions": np.zeros((3, 2, 3)), "fps": 30.0, "format": np.array("rtedit-model/1")}, "not motion or point data.*it is a decomposition"),
 ])
 def test_bad_npz(tmp_path, content, message):
     path = tmp_path / "bad.npz"
