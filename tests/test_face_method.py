@@ -454,3 +454,35 @@ def test_cli_bad_marker_files_are_one_line(demo, capsys, tmp_path):
     err = _one_line(capsys, ["transfer", n, str(demo / "sad.c3d"), "--mix", "5000", "-o", str(tmp_path / "x.c3d")],
                     status=2)
     assert "--mix" in err
+
+
+def _openface_csv(path, take, step: int = 4):
+    """A take's 68 Multi-PIE landmarks as OpenFace 2.x writes them (mm, camera coordinates, 30 fps)."""
+    face = take.face
+    lm = face.deform(take.weights[::step], vertices=face.landmarks_multipie68)
+    head = take.head[::step]
+    lm = np.einsum("fij,fpj->fpi", head[:, :3, :3], lm) + head[:, None, :3, 3]
+    lm = lm + np.random.default_rng(1).normal(0.0, NOISE, lm.shape)
+    cam = lm * 10.0 * np.array([1.0, -1.0, -1.0]) + (15.0, -30.0, 600.0)
+    cols = ["frame", "face_id", "timestamp", "confidence", "success"]
+    cols += [f"{a}_{i}" for a in "XYZ" for i in range(68)]
+    lines = [", ".join(cols)]
+    for f in range(len(cam)):
+        row = [f"{f + 1}", "0", f"{f * step / take.fps:.3f}", "0.98", "1"]
+        row += [f"{v:.4f}" for a in range(3) for v in cam[f, :, a]]
+        lines.append(", ".join(row))
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def test_cli_openface_tracks_join_and_transfer(takes, tmp_path, capsys):
+    """OpenFace CSV tracks (68 landmarks, their head motion in them) go through the same commands."""
+    n = _openface_csv(tmp_path / "neutral.csv", takes["neutral"])
+    s = _openface_csv(tmp_path / "sad.csv", takes["sad"])
+    a = _json(capsys, ["analyze", n, s, "-k", "6"])
+    assert {"mouth", "upper_lip", "lower_lip", "jaw", "brows", "eyelids"} <= set(a["regions"])
+    assert "stable" not in a["regions"]
+    r = _json(capsys, ["transfer", n, s, "-k", "6", "--mix", "100", "-o", str(tmp_path / "sad-neutral.trc")])
+    assert r["moved_share"]["brows"] == pytest.approx(1.0, abs=0.1)
+    out = load(tmp_path / "sad-neutral.trc")
+    assert out.n_points == 68 and out.fps == pytest.approx(30.0)
