@@ -145,6 +145,8 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
         if settings.transfer is not None and settings.transfer.learned:
             raise RteditError("a style learned from a neutral (--style-neutral, --style-model) is for skeletons; "
                               "for faces join the base and the emotion's take (rtedit transfer BASE EMOTION)")
+        if any(n > 1 for n in prep.loops):
+            raise RteditError("--loop tiles a skeletal cycle; marker takes are joined as they are")
         return join_takes(data, names=names, ranges=prep.frames_for(len(data)), resample=prep.resample)
     if settings.transfer is not None and settings.transfer.neutral:
         data, names, prep = _style_inputs(data, names, prep)
