@@ -13,44 +13,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from rtedit.analysis.face_map_truth import lip_ratio, map_errors, marker_layouts, truth_expressions
 from rtedit.errors import MotionError
 from rtedit.face import rbf
 
 # Farthest-point layouts from these start vertices: 0 has no marker on the upper eyelids, 3000 has.
 FPS_STARTS = (0, 3000)
-
-
-def farthest_points(points: np.ndarray, n: int, start: int) -> np.ndarray:
-    idx = [start]
-    d = np.linalg.norm(points - points[start], axis=1)
-    for _ in range(n - 1):
-        i = int(d.argmax())
-        idx.append(i)
-        d = np.minimum(d, np.linalg.norm(points - points[i], axis=1))
-    return np.array(idx)
-
-
-def expressions(face) -> dict:
-    """The test expressions from the named ARKit-style shapes: the issue's four, then others."""
-    from rtedit.synth.face import EMOTION_SHAPES
-
-    def w(shapes, **more):
-        out = dict(shapes)
-        for name, value in more.items():
-            for s in ((name + "_L", name + "_R") if name + "_L" in face.expression_names else (name,)):
-                out[s] = value
-        return face.weight_vector(out)
-
-    return {
-        "jaw open": w({}, jawOpen=1.0),
-        "sad": w(EMOTION_SHAPES["sad"]),
-        "smile with blink": w(EMOTION_SHAPES["happy"], eyeBlink=1.0),
-        "angry": w(EMOTION_SHAPES["angry"]),
-        "surprised": w(EMOTION_SHAPES["surprised"]),
-        "speech aa": w({}, jawOpen=0.38, mouthLowerDown=0.11, mouthStretch=0.05),
-        "speech oo": w({}, jawOpen=0.28, mouthLowerDown=0.08, mouthFunnel=0.45, mouthPucker=0.63),
-        "blink": w({}, eyeBlink=1.0),
-    }
 
 
 @pytest.fixture(scope="module")
@@ -66,12 +34,7 @@ def model(face):
 
 @pytest.fixture(scope="module")
 def layouts(face):
-    from rtedit.face import default_layout
-    narrow = face.vertices[: face.narrow_face_vertex_count]
-    out = {"built-in": default_layout().vertices, "landmarks 68": face.landmarks_multipie68}
-    for s in FPS_STARTS:
-        out[f"farthest-point from {s}"] = farthest_points(narrow, 109, s)
-    return out
+    return marker_layouts(face, FPS_STARTS)
 
 
 @pytest.fixture(scope="module")
@@ -84,14 +47,10 @@ def maps(face, model, layouts):
 @pytest.fixture(scope="module")
 def errors(face, layouts, maps):
     """Mean per-vertex error (cm), baseline and opening-aware, per layout and expression: narrow area, beyond."""
-    v, narrow = face.vertices, face.narrow_face_vertex_count
     out = {}
-    for name, truth_w in expressions(face).items():
-        truth = face.deform(truth_w)
-        for lay, mk in layouts.items():
-            for which, w in zip(("baseline", "opening-aware"), maps[lay]):
-                e = np.linalg.norm(v + w @ (truth[mk] - v[mk]) - truth, axis=1)
-                out[lay, name, which] = (e[:narrow].mean(), e[narrow:].mean())
+    for lay, mk in layouts.items():
+        found = map_errors(face, mk, dict(zip(("baseline", "opening-aware"), maps[lay])), truth_expressions(face))
+        out.update({(lay, name, which): e[:2] for (name, which), e in found.items()})
     return out
 
 
@@ -175,7 +134,7 @@ def test_a_jaw_opening_halves_the_baseline_error_with_farthest_point_markers(err
 def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(errors, layouts, face):
     """What the map reaches on every layout: measured 0.54-0.59 (jaw, built-in and landmarks), 0.32-0.36
     (jaw, farthest-point), 0.68-0.80 on average over the eight expressions."""
-    names = list(expressions(face))
+    names = list(truth_expressions(face))
     for lay in layouts:
         assert ratio(errors, lay, "jaw open") <= 0.62, table(errors, layouts, names)
         assert np.mean([ratio(errors, lay, n) for n in names]) <= 0.84, table(errors, layouts, names)
@@ -187,7 +146,7 @@ def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(erro
                    "extrapolated, alike by every map tried) and the average over expressions (0.68-0.80: "
                    "under-sampled eyelids and lip corners); see benchmarks/bench_face_rbf.py")
 def test_issue_targets_on_every_layout(errors, layouts, face):
-    names = list(expressions(face))
+    names = list(truth_expressions(face))
     for lay in layouts:
         assert ratio(errors, lay, "jaw open") <= 0.5, table(errors, layouts, names)
         assert np.mean([ratio(errors, lay, n) for n in names]) <= 0.6, table(errors, layouts, names)
@@ -195,7 +154,7 @@ def test_issue_targets_on_every_layout(errors, layouts, face):
 
 def test_beyond_the_markers_no_worse_than_the_baseline(errors, layouts, face):
     for lay in layouts:
-        for name in expressions(face):
+        for name in truth_expressions(face):
             assert ratio(errors, lay, name, part=1) <= 1.0 + 1e-9, (lay, name)
 
 
@@ -204,20 +163,14 @@ def test_beyond_the_markers_no_worse_than_the_baseline(errors, layouts, face):
 def test_under_a_jaw_opening_the_upper_lip_stays(face, layouts, maps):
     """The upper lip moves at most 20 % as much as the lower lip (the true shape: about 10 %); the
     baseline glues them where no marker is on the lips."""
-    lm = face.landmarks_multipie68
-    upper, lower = lm[[49, 50, 51, 52, 53, 61, 62, 63]], lm[[55, 56, 57, 58, 59, 65, 66, 67]]
     truth = face.deform({"jawOpen": 1.0})
     v = face.vertices
-
-    def lip_ratio(moved):
-        return np.linalg.norm(moved[upper] - v[upper], axis=1).mean() / np.linalg.norm(moved[lower] - v[lower],
-                                                                                       axis=1).mean()
-    assert 0.08 < lip_ratio(truth) < 0.13
+    assert 0.08 < lip_ratio(face, truth) < 0.13
     for lay, mk in layouts.items():
-        base, ours = (v + w @ (truth[mk] - v[mk]) for w in maps[lay])
-        assert lip_ratio(ours) <= 0.2, (lay, lip_ratio(ours))
+        base, ours = (lip_ratio(face, v + w @ (truth[mk] - v[mk])) for w in maps[lay])
+        assert ours <= 0.2, (lay, ours)
         if lay.startswith("farthest"):
-            assert lip_ratio(base) > 0.3, (lay, lip_ratio(base))
+            assert base > 0.3, (lay, base)
 
 
 def test_under_a_blink_the_lower_eyelid_is_not_dragged(face, model, layouts, maps):
