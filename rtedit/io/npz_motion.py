@@ -98,7 +98,52 @@ def pack(prefix: str, data) -> dict:
     return {f"{prefix}kind": np.array("points"), f"{prefix}positions": data.positions,
             f"{prefix}fps": np.array(data.fps), f"{prefix}names": np.array(data.names),
             f"{prefix}regions": np.array(json.dumps({k: list(v) for k, v in data.regions.items()})),
-            f"{prefix}units": np.array(data.units), f"{prefix}point_kind": np.array(data.kind)}
+            f"{prefix}units": np.array(data.units), f"{prefix}point_kind": np.array(data.kind),
+            **point_extras(prefix, data)}
+
+
+def point_extras(prefix: str, data: PointMotion) -> dict:
+    """The NPZ arrays of a PointMotion beyond its positions: ``ids`` (int64, per point), ``alive``
+    (bool, frames x points, only when some point is absent from some frame), ``attribute_names`` and
+    ``attribute_values`` (float32, attributes x frames x points, only when there are attributes)."""
+    out = {f"{prefix}ids": data.ids}
+    if data.alive is not None:
+        out[f"{prefix}alive"] = data.alive
+    if data.attributes:
+        out[f"{prefix}attribute_names"] = np.array(list(data.attributes))
+        out[f"{prefix}attribute_values"] = np.stack(list(data.attributes.values()))
+    return out
+
+
+def _point_extras_from(z: "NpzContents", prefix: str, n_frames: int, n_points: int) -> dict:
+    """The keys of :func:`point_extras` from ``z``, checked (files written before them have none)."""
+    out = {}
+    key = f"{prefix}ids"
+    if key in z:
+        ids = z.get(key)
+        if ids.shape != (n_points,) or (n_points and ids.dtype.kind not in "iu"):
+            z.fail(key, f"must be {n_points} integers (one per point), not {_described(ids)}")
+        ids = ids.astype(np.int64)
+        unique, counts = np.unique(ids, return_counts=True)
+        if len(unique) != n_points:
+            z.fail(key, f"must be distinct; id {int(unique[counts > 1][0])} is given to {int(counts.max())} points")
+        out["ids"] = ids
+    key = f"{prefix}alive"
+    if key in z:
+        alive = z.get(key)
+        if alive.shape != (n_frames, n_points) or alive.dtype.kind != "b":
+            z.fail(key, f"must be booleans of shape (frames, points) = {(n_frames, n_points)}, not {_described(alive)}")
+        out["alive"] = alive
+    key = f"{prefix}attribute_names"
+    if key in z or f"{prefix}attribute_values" in z:
+        raw = z.get(key)
+        names = z.strings(key, raw.shape[0] if raw.ndim == 1 else 0, "per attribute")
+        if len(set(names)) != len(names):
+            z.fail(key, "names an attribute twice")
+        values = z.floats(f"{prefix}attribute_values", (len(names), n_frames, n_points),
+                          f"(attributes, frames, points) = {(len(names), n_frames, n_points)}")
+        out["attributes"] = dict(zip(names, values))
+    return out
 
 
 def unpack(prefix: str, z: "NpzContents", path: str | None = None):
@@ -181,7 +226,7 @@ def points_from(z: "NpzContents", prefix: str = "", *, kind_key: str = "kind", o
     kind = z.text(kind_key) if not optional or kind_key in z else "markers"
     if kind not in ("markers", "particles"):
         z.fail(kind_key, f"must be 'markers' or 'particles', not {kind[:40]!r}")
-    return PointMotion(pos, fps, names, regions, units, kind)
+    return PointMotion(pos, fps, names, regions, units, kind, **_point_extras_from(z, prefix, n_frames, n_points))
 
 
 MOTION_FORMAT = "rtedit-motion/1"

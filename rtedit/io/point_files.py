@@ -25,7 +25,8 @@ def read_npz_points(path: str) -> PointMotion:
     """Read an NPZ with ``positions`` (frames, points, 3) and ``fps``.
 
     Optional keys: ``names``, ``regions`` (a JSON object as a string),
-    ``units``, ``kind``. Read without pickle; every error names the key (or
+    ``units``, ``kind``, ``ids``, ``alive``, ``attribute_names`` with
+    ``attribute_values`` (particles). Read without pickle; every error names the key (or
     the byte of the zip archive) at fault.
     """
     from rtedit.io.npz_motion import points_from, read_npz
@@ -39,15 +40,18 @@ def read_npz_points(path: str) -> PointMotion:
 
 
 def write_npz_points(points: PointMotion, path: str, *, force: bool = False, inputs: tuple = ()) -> None:
-    """Write point data as NPZ with ``format = rtedit-points/1``."""
+    """Write point data as NPZ with ``format = rtedit-points/1`` (with ``ids``, and ``alive`` and the
+    attributes where there are some: :func:`rtedit.io.npz_motion.point_extras`)."""
     import json
+
+    from rtedit.io.npz_motion import point_extras
 
     def write(tmp: str):
         with open(tmp, "wb") as f:
             np.savez(f, format=np.array(POINTS_FORMAT), positions=points.positions,
                      fps=np.array(points.fps), names=np.array(points.names),
                      regions=np.array(json.dumps({k: list(v) for k, v in points.regions.items()})),
-                     units=np.array(points.units), kind=np.array(points.kind))
+                     units=np.array(points.units), kind=np.array(points.kind), **point_extras("", points))
     write_atomic(path, write, force=force, inputs=inputs, suffix=".npz")
 
 

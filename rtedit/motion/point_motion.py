@@ -27,6 +27,19 @@ class PointMotion:
         ``"m"``, ...), or ``"unknown"``.
     kind : str
         ``"markers"`` or ``"particles"``.
+    attributes : dict of str to ndarray of shape (n_frames, n_points), optional
+        Per-point values over time besides the position (particles:
+        ``temperature`` in kelvin, ``age`` in seconds), stored as float32
+        (what point caches hold) and read-only.
+    ids : ndarray of shape (n_points,) of int, optional
+        A distinct identity per point (particles are matched across files
+        by it); default ``0 .. n_points - 1``.
+    alive : ndarray of shape (n_frames, n_points) of bool, optional
+        Which points exist in which frame (particles born and dying);
+        ``None`` (the default) when every point exists in every frame.
+        Where a point does not exist its position is still defined (see
+        :func:`fill_absent`), so the data stay a plain (frames, points, 3)
+        array for the decomposition.
     """
 
     positions: np.ndarray
@@ -35,6 +48,9 @@ class PointMotion:
     regions: dict = field(default_factory=dict)
     units: str = "unknown"
     kind: str = "markers"
+    attributes: dict = field(default_factory=dict)
+    ids: np.ndarray = None
+    alive: np.ndarray = None
 
     def __post_init__(self):
         p = np.array(self.positions, dtype=np.float64)
@@ -56,6 +72,39 @@ class PointMotion:
         object.__setattr__(self, "fps", float(self.fps))
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "regions", regions)
+        n_frames, n_points = p.shape[:2]
+        attributes = {}
+        for key, values in dict(self.attributes).items():
+            a = np.array(values, dtype=np.float32)
+            if a.shape != (n_frames, n_points):
+                raise MotionError(f"attribute {key!r} must have shape (frames, points) = {(n_frames, n_points)}, "
+                                  f"got {a.shape}")
+            if not np.isfinite(a).all():
+                raise MotionError(f"attribute {key!r} must be finite")
+            a.setflags(write=False)
+            attributes[str(key)] = a
+        object.__setattr__(self, "attributes", attributes)
+        if self.ids is None:
+            ids = np.arange(n_points, dtype=np.int64)
+        else:
+            raw = np.asarray(self.ids)
+            if raw.shape != (n_points,) or (n_points and raw.dtype.kind not in "iu"):
+                raise MotionError(f"ids must be {n_points} integers (one per point), got {raw.dtype} {raw.shape}")
+            ids = raw.astype(np.int64)
+            if len(np.unique(ids)) != n_points:
+                raise MotionError("ids must be distinct: two points have the same id")
+        ids.setflags(write=False)
+        object.__setattr__(self, "ids", ids)
+        if self.alive is not None:
+            alive = np.array(self.alive, dtype=bool)
+            if alive.shape != (n_frames, n_points):
+                raise MotionError(f"alive must have shape (frames, points) = {(n_frames, n_points)}, "
+                                  f"got {alive.shape}")
+            if alive.all():
+                alive = None
+            else:
+                alive.setflags(write=False)
+            object.__setattr__(self, "alive", alive)
 
     @property
     def n_frames(self) -> int:
@@ -68,3 +117,56 @@ class PointMotion:
     @property
     def duration(self) -> float:
         return (self.n_frames - 1) / self.fps
+
+    @property
+    def alive_mask(self) -> np.ndarray:
+        """``alive`` as an array, all true when every point exists in every frame."""
+        return np.ones((self.n_frames, self.n_points), dtype=bool) if self.alive is None else self.alive
+
+    def lifetimes(self) -> tuple:
+        """``(birth, death)``: per point the first and the last frame it exists in (-1 for both if never)."""
+        a = self.alive_mask
+        seen = a.any(axis=0)
+        birth = np.where(seen, a.argmax(axis=0), -1)
+        death = np.where(seen, self.n_frames - 1 - a[::-1].argmax(axis=0), -1)
+        return birth, death
+
+
+def fill_absent(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
+    """Positions for the frames where a point does not exist.
+
+    Before its birth (first frame alive) a point sits at its birth position,
+    after its death (last frame alive) at its last position, and through a
+    gap between two lives it moves in a straight line from where it was last
+    seen to where it is seen again. A point that never exists keeps the
+    positions it has.
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n_frames, n_points, k)
+        Values where ``alive``; anything (NaN) elsewhere.
+    alive : ndarray of shape (n_frames, n_points) of bool
+
+    Returns
+    -------
+    ndarray of shape (n_frames, n_points, k)
+        A new array, equal to ``positions`` where ``alive``.
+    """
+    pos = np.array(positions, dtype=np.float64)
+    alive = np.asarray(alive, dtype=bool)
+    n_frames = pos.shape[0]
+    if alive.all() or n_frames == 0:
+        return pos
+    frames = np.arange(n_frames)[:, None]
+    # the frame of the last life at or before f, and of the next at or after f
+    last = np.maximum.accumulate(np.where(alive, frames, -1), axis=0)
+    nxt = np.minimum.accumulate(np.where(alive, frames, n_frames)[::-1], axis=0)[::-1]
+    seen = alive.any(axis=0)
+    cols = np.broadcast_to(np.arange(alive.shape[1]), alive.shape)
+    lo = np.where(last >= 0, last, nxt)
+    hi = np.where(nxt < n_frames, nxt, last)
+    lo, hi = np.where(seen, lo, frames), np.where(seen, hi, frames)
+    span = np.maximum(hi - lo, 1)
+    w = np.clip((frames - lo) / span, 0.0, 1.0)[..., None]
+    filled = (1.0 - w) * pos[lo, cols] + w * pos[hi, cols]
+    return np.where(alive[..., None], pos, filled)
