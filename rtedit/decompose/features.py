@@ -96,16 +96,22 @@ class FeatureData:
 
 
 def fill_gaps(points: np.ndarray) -> np.ndarray:
-    """Linearly interpolate NaN samples of every coordinate over time (ends held)."""
-    p = np.array(points, dtype=np.float64)
+    """Linearly interpolate NaN samples of every coordinate over time (ends held).
+
+    Points without gaps are not copied: an array with no NaN comes back as it was given.
+    """
+    given = np.asarray(points, dtype=np.float64)
+    gappy = np.flatnonzero(np.isnan(given.reshape(given.shape[0], -1)).any(axis=0))
+    if gappy.size == 0:
+        return given
+    p = np.array(given)
     flat = p.reshape(p.shape[0], -1)
     t = np.arange(p.shape[0])
-    for c in range(flat.shape[1]):
+    for c in gappy:
         bad = np.isnan(flat[:, c])
         if bad.all():
             raise MotionError(f"point {c // 3 + 1} is never seen")
-        if bad.any():
-            flat[bad, c] = np.interp(t[bad], t[~bad], flat[~bad, c])
+        flat[bad, c] = np.interp(t[bad], t[~bad], flat[~bad, c])
     return flat.reshape(p.shape)
 
 
@@ -118,6 +124,6 @@ def features(data, representation: str = "points") -> FeatureData:
         return FeatureData(rep.encode(data), rep.name, data)
     if isinstance(data, PointMotion):
         pos = fill_gaps(data.positions)
-        filled = replace(data, positions=pos)
+        filled = data if pos is data.positions else replace(data, positions=pos)
         return FeatureData(pos.reshape(pos.shape[0], -1), "markers", filled)
     return FeatureData(np.asarray(data, dtype=np.float64), "raw")

@@ -87,17 +87,18 @@ class MotionICA:
         """Decompose a Motion, a PointMotion, a FeatureData (e.g. from ``join``) or a matrix."""
         fd = features(data, self.representation)
         x = fd.x
+        principal = None
         if self.n_components is None:
             if not 0 < self.variance <= 1:
                 raise RteditError(f"variance share must be in (0, 1], got {self.variance}")
-            _, variances, _ = principal_variances(x)
-            k = components_for_variance(variances, self.variance)
+            principal = principal_variances(x)
+            k = components_for_variance(principal[1], self.variance)
         else:
             k = int(self.n_components)
         if not 1 <= k <= min(x.shape):
             raise RteditError(f"number of components must be between 1 and {min(x.shape)} "
                               f"(frames and dims of the data), got {k}")
-        white = whiten(x, k)
+        white = whiten(x, k, principal)
         seed = int(self.random_state)
         w, n_iter, converged = fastica(white.scores, seed=seed, max_iter=self.max_iter, tol=self.tol)
         retries = []
