@@ -132,8 +132,8 @@ def test_a_jaw_opening_halves_the_baseline_error_with_farthest_point_markers(err
 
 
 def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(errors, layouts, face):
-    """What the map reaches on every layout: measured 0.54-0.59 (jaw, built-in and landmarks), 0.32-0.36
-    (jaw, farthest-point), 0.68-0.80 on average over the eight expressions."""
+    """What the map reaches on every layout: measured 0.55-0.59 (jaw, built-in and landmarks), 0.32-0.36
+    (jaw, farthest-point), 0.68-0.81 on average over the eight expressions."""
     names = list(truth_expressions(face))
     for lay in layouts:
         assert ratio(errors, lay, "jaw open") <= 0.62, table(errors, layouts, names)
@@ -142,7 +142,7 @@ def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(erro
 
 
 @pytest.mark.xfail(strict=True, reason="issue 14's targets are not reached: the jaw on the built-in layout and "
-                   "the landmarks (0.54, 0.59: the markers stop at the jaw line and the chin's underside is "
+                   "the landmarks (0.55, 0.59: the markers stop at the jaw line and the chin's underside is "
                    "extrapolated, alike by every map tried) and the average over expressions (0.68-0.80: "
                    "under-sampled eyelids and lip corners); see benchmarks/bench_face_rbf.py")
 def test_issue_targets_on_every_layout(errors, layouts, face):
