@@ -117,6 +117,8 @@ class Edit:
             if name in values and not (_real(values[name]) and abs(values[name]) <= MAX_GAIN):
                 raise EditError(f"{self.op}: {name} must be a finite number from {-MAX_GAIN:g} to {MAX_GAIN:g}, "
                                 f"not {values[name]!r}")
+        if values.get("anchor") is not None and not _whole(values["anchor"], 0):
+            raise EditError(f"{self.op}: anchor must be a frame number >= 0 (or none), not {values['anchor']!r}")
         if "fade" in values and not (_real(values["fade"]) and 0 <= values["fade"] <= MAX_FADE):
             raise EditError(f"{self.op}: fade must be 0 to {MAX_FADE:g} seconds, not {values['fade']!r}")
         for name in ("frames", "source"):
@@ -162,16 +164,38 @@ class _Ranged(Edit):
 
 @dataclass(frozen=True)
 class Scale(_Ranged):
-    """``u_i' = a u_i`` (5.1.1); ``a = 0`` zeroes the component."""
+    """``u_i' = a u_i`` (5.1.1); ``a = 0`` zeroes the component.
+
+    With an ``anchor`` frame ``F`` the scale is about that frame's value,
+    ``u_i' = u_i(F) + a (u_i - u_i(F))``, so frame ``F`` stays exactly as it
+    was (sources have zero mean, so the paper's ``a u_i`` moves every frame,
+    the first of an explosion too); ``a = 0`` then holds the component at its
+    value at ``F``. ``anchor`` is left out of the JSON form when ``None``.
+    """
 
     component: int
     factor: float
     frames: tuple | None = None
     fade: float = 0.2
+    anchor: int | None = None
     op = "scale"
 
+    def to_dict(self) -> dict:
+        d = super().to_dict()
+        if d["anchor"] is None:
+            del d["anchor"]
+        return d
+
+    def apply(self, u, extra, groups, ctx):
+        if self.anchor is not None and self.anchor >= u.shape[0]:
+            raise EditError(f"scale about frame {self.anchor}: past the end of the {u.shape[0]}-frame clip "
+                            f"(frames 0:{u.shape[0]})")
+        return super().apply(u, extra, groups, ctx)
+
     def _change(self, column, weight, w):
-        return column * (1.0 + (self.factor - 1.0) * w)
+        if self.anchor is None:
+            return column * (1.0 + (self.factor - 1.0) * w)
+        return column + (self.factor - 1.0) * w * (column - column[self.anchor])
 
 
 @dataclass(frozen=True)
