@@ -86,10 +86,11 @@ def boundary_loops(triangles: np.ndarray) -> list:
     A boundary edge belongs to one triangle only. Two holes that touch at a
     vertex (a pinch) may come out as one loop.
     """
-    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
-    key = np.sort(e, axis=1)
-    uniq, count = np.unique(key, axis=0, return_counts=True)
-    edges = uniq[count == 1]
+    e = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
+    n = int(e.max()) + 1 if e.size else 1
+    uniq, count = np.unique(e[:, 0] * n + e[:, 1], return_counts=True)
+    once = uniq[count == 1]
+    edges = np.stack([once // n, once % n], axis=1)
     neighbours: dict = {}
     for a, b in edges:
         neighbours.setdefault(int(a), []).append(int(b))
