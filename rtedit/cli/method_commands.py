@@ -324,7 +324,8 @@ def add_edit(sub) -> None:
     p.add_argument("--model", metavar="MODEL.npz", help="project FILE into this model instead of decomposing it")
     _add_decomposition_options(p, default_k=5)
     for name, meta, kind, text in (
-            ("scale", "I:A", numbers.scale, "scale component I by A (0 mutes; |A| <= 1000)"),
+            ("scale", "I:A[@F]", numbers.scale, "scale component I by A (0 mutes; |A| <= 1000); with @F about "
+             "frame F, which stays as it was: u' = u(F) + A (u - u(F))"),
             ("zero", "I", numbers.component, "zero component I"),
             ("translate", "I:C", numbers.translate, "add C standard deviations to component I (|C| <= 1000)"),
             ("replace", "I:SRC_START:SRC_END:DST_START", numbers.replace, "copy frames of component I"),
@@ -354,7 +355,8 @@ def _parse_ops(ops, fade: float) -> list:
         if kind == "zero":
             record, text = Scale(v - 1, 0.0, frames, fade), f"{v}"
         elif kind == "scale":
-            record, text = Scale(v[0] - 1, v[1], frames, fade), f"{v[0]}:{v[1]:g}"
+            record = Scale(v[0] - 1, v[1], frames, fade, anchor=v[2])
+            text = f"{v[0]}:{v[1]:g}" + ("" if v[2] is None else f"@{v[2]}")
         elif kind == "translate":
             record, text = Translate(v[0] - 1, v[1], frames, fade), f"{v[0]}:{v[1]:g}"
         else:
@@ -384,6 +386,8 @@ def _check_ops(ops, model, name: str, file_frames: int) -> None:
             a, b = record.frames
             if b > n:
                 raise RteditError(f"--range {a}:{b} (for {option} {text}) is outside {what}: it has frames 0:{n}")
+        if getattr(record, "anchor", None) is not None and record.anchor >= n:
+            raise RteditError(f"{option} {text}: frame {record.anchor} is outside {what}: it has frames 0:{n}")
 
 
 def run_edit(args) -> int:

@@ -106,10 +106,11 @@ RANGES: dict[str, Range] = {
                         "(1e308) and the filter and the fit of rotations fail"),
     "offset": Range(float, -MAX_GAIN, MAX_GAIN, ("--translate I:C",),
                     why="standard deviations of the component; bounded as --scale is"),
-    "frame": Range(int, 0, None, ("--range", "--style-range", "--replace I:S0:S1:D0", "--frame"),
+    "frame": Range(int, 0, None, ("--range", "--style-range", "--replace I:S0:S1:D0", "--scale I:A@F", "--frame"),
                    why="frames are numbered from 0; ranges are half-open START:END with START < END",
                    after_loading="inside the clip: END at most its frame count, a replace's copy "
-                                 "S0:S1 onto D0 ends by the clip's end, --frame below the frame count"),
+                                 "S0:S1 onto D0 ends by the clip's end, --frame and a scale's frame F "
+                                 "below the frame count"),
     "fps": Range(float, 1, 240, ("--fps",), why="video frame rate; what players and GIF timing handle"),
     "size": Range(int, 16, 8192, ("--size WxH",), why="pixels each way; 8192 is a common GL texture limit"),
     "yaw": Range(float, -360, 360, ("--camera yaw=",), why="degrees; one turn either way"),
@@ -183,10 +184,14 @@ def components(text: str):
     return tuple(read("component", c, "each component") - 1 for c in text.split(","))
 
 
-def scale(text: str) -> tuple[int, float]:
-    """``I:A``: component I (from 1) and factor A."""
-    i, a = _split(text, 2, "--scale", "I:A")
-    return read("component", i, "component I"), read("factor", a, "factor A")
+def scale(text: str) -> tuple[int, float, int | None]:
+    """``I:A`` or ``I:A@F``: component I (from 1), factor A, and the frame F it scales about (or ``None``)."""
+    body, at, frame = text.partition("@")
+    if at and not frame:
+        raise argparse.ArgumentTypeError(f"--scale expects I:A or I:A@F (F the frame it scales about), got {text!r}")
+    i, a = _split(body, 2, "--scale", "I:A or I:A@F")
+    return (read("component", i, "component I"), read("factor", a, "factor A"),
+            read("frame", frame, "frame F") if at else None)
 
 
 def translate(text: str) -> tuple[int, float]:
