@@ -73,7 +73,8 @@ def test_an_obj_with_a_marker_map_is_the_default_rig(face, ict_obj):
     default = FaceRig.default()
     assert rig.marker_names == default.marker_names
     assert np.array_equal(rig.marker_vertices, default.marker_vertices)
-    assert np.abs(rig.weights - default.weights).max() < 1e-5  # the OBJ keeps 6 decimals of each vertex
+    # The OBJ keeps 6 decimals of each vertex; the surface covariance is solved in single precision.
+    assert np.abs(rig.weights - default.weights).max() < 1e-4
 
 
 def test_an_obj_without_a_map_snaps_the_rest_markers(face, ict_obj):

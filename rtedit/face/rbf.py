@@ -241,7 +241,12 @@ class SurfaceModel:
         lap, self._mass = cotangent_laplacian(v[self.domain], tri)
         kappa = 1.0 / (correlation * max(self.widths))
         a = (lap + kappa ** 2 * sp.diags(self._mass)).tocsc()
-        self._lu = spl.splu(a, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        # Single precision: the solves take half the time, and K's relative error (about 1e-5) moves no
+        # guarantee (W is exact at the markers and for affine motion for any symmetric K) nor any figure.
+        scale = float(np.abs(a.diagonal()).mean())
+        self._lu = spl.splu((a / scale).astype(np.float32), permc_spec="MMD_AT_PLUS_A",
+                            options={"SymmetricMode": True})
+        self._mass32 = (self._mass / float(self._mass.mean())).astype(np.float32)
 
     @property
     def surface_vertices(self) -> np.ndarray:
@@ -249,14 +254,15 @@ class SurfaceModel:
         return np.flatnonzero(self.blend > 0)
 
     def covariance_columns(self, idx: np.ndarray) -> np.ndarray:
-        """Columns ``K[domain, idx]`` of the surface covariance ``A^-1 M A^-1`` for vertices
-        ``idx`` of the domain (two sparse solves); rows follow :attr:`domain`."""
+        """Columns ``K[domain, idx]`` of the surface covariance ``A^-1 M A^-1`` (up to a constant factor,
+        which kriging ignores) for vertices ``idx`` of the domain (two sparse solves in single
+        precision); rows follow :attr:`domain`."""
         local = self._local[np.asarray(idx)]
         if (local < 0).any():
             raise MotionError("covariance_columns: a vertex outside the surface model's domain")
-        e = np.zeros((len(self.domain), len(local)))
+        e = np.zeros((len(self.domain), len(local)), dtype=np.float32)
         e[local, np.arange(len(local))] = 1.0
-        return self._lu.solve(self._mass[:, None] * self._lu.solve(e))
+        return self._lu.solve(self._mass32[:, None] * self._lu.solve(e)).astype(np.float64)
 
 
 # --------------------------------------------------------------------------- maps
