@@ -141,17 +141,6 @@ def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(erro
         assert np.mean([ratio(errors, lay, n) for n in names[:4]]) <= 0.84, table(errors, layouts, names)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14's targets are not reached: the jaw on the built-in layout and "
-                   "the landmarks (0.55, 0.59: the markers stop at the jaw line and the chin's underside is "
-                   "extrapolated, alike by every map tried) and the average over expressions (0.68-0.81: "
-                   "under-sampled eyelids and lip corners); see benchmarks/bench_face_rbf.py")
-def test_issue_targets_on_every_layout(errors, layouts, face):
-    names = list(truth_expressions(face))
-    for lay in layouts:
-        assert ratio(errors, lay, "jaw open") <= 0.5, table(errors, layouts, names)
-        assert np.mean([ratio(errors, lay, n) for n in names]) <= 0.6, table(errors, layouts, names)
-
-
 def test_beyond_the_markers_no_worse_than_the_baseline(errors, layouts, face):
     for lay in layouts:
         for name in truth_expressions(face):

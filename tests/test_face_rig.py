@@ -25,7 +25,7 @@ def face():
 def ict_obj(tmp_path_factory, face):
     """The built-in face written as OBJ, with its marker map."""
     from rtedit.face import default_layout
-    from rtedit.io.mesh_files import write_obj
+    from rtedit.io.obj import write_obj
     folder = tmp_path_factory.mktemp("rig")
     write_obj(folder / "face.obj", face.vertices, face.quads)
     (folder / "markers.json").write_text(default_layout().to_json_text())

@@ -73,7 +73,7 @@ def run_demo_face_files(args) -> int:
 
     from rtedit.face import default_layout, load_default_face
     from rtedit.io import save
-    from rtedit.io.mesh_files import write_obj
+    from rtedit.io.obj import write_obj
     from rtedit.io.safe_write import check_output, write_text
     from rtedit.synth.face import EMOTIONS, SENTENCE, face_take
     out = Path(args.out)

@@ -1,11 +1,11 @@
-"""Reading Wavefront OBJ meshes: vertices and polygon faces (triangles, quads, or both).
+"""Wavefront OBJ meshes, read and written: vertices and polygon faces (triangles, quads, or both).
 
 Only what a face rig needs is kept: ``v`` positions and ``f`` faces. Face
 corners may be written ``i``, ``i/t``, ``i//n`` or ``i/t/n``, with negative
 indices counting back from the last vertex read; texture coordinates,
 normals, groups, materials and smoothing lines are skipped. Every problem
-raises :class:`rtedit.errors.MeshFileError` with ``path:line:col``. (OBJ
-meshes are written by :func:`rtedit.io.mesh_files.write_obj`.)
+raises :class:`rtedit.errors.MeshFileError` with ``path:line:col``.
+:func:`write_obj` writes ``v`` and ``f`` lines, atomically.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rtedit.errors import MeshFileError
+from rtedit.errors import MeshFileError, MotionError
+from rtedit.io.safe_write import write_atomic
 
 MAX_COORDINATE = 1e7
 SKIPPED = frozenset({"vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p", "cstype", "deg", "curv",
@@ -149,3 +150,31 @@ def read_obj(path: str | os.PathLike) -> ObjMesh:
     sizes = {len(f) for f in faces}
     out = np.array(faces, dtype=np.int64) if len(sizes) == 1 else tuple(faces)
     return ObjMesh(np.array(vertices, dtype=np.float64), out, path)
+
+
+def write_obj(path: str | os.PathLike, vertices, faces, *, comment: str = "", force: bool = False,
+              inputs: tuple = ()) -> None:
+    """Write a mesh as OBJ: ``v x y z`` lines, then ``f`` lines with 1-based indices.
+
+    Parameters
+    ----------
+    vertices : ndarray of shape (n_vertices, 3)
+    faces : ndarray of shape (n_faces, 3 or 4)
+        0-based vertex indices (triangles or quads).
+    comment : str
+        Written as ``#`` lines at the top (units, source, licence).
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise MotionError(f"vertices must have shape (n, 3), got {v.shape}")
+    if f.ndim != 2 or f.shape[1] not in (3, 4) or (f.size and (f.min() < 0 or f.max() >= len(v))):
+        raise MotionError(f"faces must have shape (n, 3) or (n, 4) with indices below {len(v)}")
+    head = "".join(f"# {line}\n" for line in comment.splitlines())
+
+    def write(tmp: str):
+        with open(tmp, "w", encoding="utf-8", newline="\n") as out:
+            out.write(head)
+            np.savetxt(out, v, fmt="v %.6f %.6f %.6f")
+            np.savetxt(out, f + 1, fmt="f" + " %d" * f.shape[1])
+    write_atomic(path, write, force=force, inputs=inputs, suffix=".obj")
