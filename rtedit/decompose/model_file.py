@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from rtedit.decompose.features import FeatureData
-from rtedit.decompose.ica import MotionICA
+from rtedit.decompose.ica import INDEPENDENCE, MotionICA
 from rtedit.decompose.prepare import PreparedClip
 from rtedit.errors import FileFormatError, MotionError
 from rtedit.io.bvh_reader import MAX_POSITION
@@ -134,7 +134,8 @@ def _meta(z) -> dict:
                                  f"one of {', '.join(REPRESENTATIONS)}"),
               "random_state": (lambda v: _int(v) and 0 <= v < 2 ** 32, "a whole number 0 .. 2**32 - 1"),
               "max_iter": (lambda v: _int(v) and 1 <= v < 2 ** 31, "a whole number >= 1"),
-              "tol": (lambda v: _num(v) and v > 0, "a positive number")}
+              "tol": (lambda v: _num(v) and v > 0, "a positive number"),
+              "independence": (lambda v: v in INDEPENDENCE, " or ".join(INDEPENDENCE))}
     for field in params:
         check, what = checks[field]
         need(params, field, "params.", check, what)
