@@ -486,3 +486,48 @@ def test_cli_openface_tracks_join_and_transfer(takes, tmp_path, capsys):
     assert r["moved_share"]["brows"] == pytest.approx(1.0, abs=0.1)
     out = load(tmp_path / "sad-neutral.trc")
     assert out.n_points == 68 and out.fps == pytest.approx(30.0)
+
+
+def _weights_csv(path) -> tuple:
+    lines = path.read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[:2] == ["frame", "time"]
+    return header[2:], np.array([[float(v) for v in line.split(",")[2:]] for line in lines[1:]])
+
+
+def test_cli_weights_drive_the_face(demo, takes, capsys, tmp_path):
+    """--weights writes the result's expression weights (one column per shape): for the unedited neutral take they
+    give back its true mesh (0.3 mm noise and head motion in the markers); after a 100 % sad mix the sad shapes
+    are at the sad take's level and the speech is the neutral take's."""
+    from rtedit.face import load_default_face
+    n, s = str(demo / "neutral.c3d"), str(demo / "sad.c3d")
+    e = _json(capsys, ["edit", n, "-k", str(K), "-o", str(tmp_path / "same.c3d"), "--weights",
+                       str(tmp_path / "same.csv")])
+    assert e["weights"] == str(tmp_path / "same.csv")
+    names, w = _weights_csv(tmp_path / "same.csv")
+    face, take = load_default_face(), takes["neutral"]
+    assert len(w) == take.n_frames and set(names) == set(face.expression_names)
+    full = np.zeros((len(w), len(face.expression_names)))
+    full[:, [face.expression_index(x) for x in names]] = w
+    frames = slice(None, None, 60)
+    error = np.linalg.norm(face.deform(full[frames]) - take.mesh(frames, rigid=False), axis=-1)
+    area = error[:, :face.narrow_face_vertex_count].mean()
+    print(f"fitted weights' mesh {area:.4f} cm from the true mesh over the narrow face area")
+    assert area < 0.03
+    jaw = names.index("jawOpen")
+    assert corr(take.weights[:, face.expression_index("jawOpen")], w[:, [jaw]])[0] > 0.99
+    assert main(["transfer", n, s, "-k", str(K), "--mix", "100", "-o", str(tmp_path / "sad.c3d"), "--weights",
+                 str(tmp_path / "sad.csv")]) == 0
+    names, w = _weights_csv(tmp_path / "sad.csv")
+    sad = takes["sad"]
+    for shape in ("browInnerUp_L", "mouthFrown_R"):
+        assert w[:, names.index(shape)].mean() == pytest.approx(sad.weights[:, face.expression_index(shape)].mean(),
+                                                                 abs=0.05)
+    assert corr(take.weights[:, face.expression_index("jawOpen")], w[:, [names.index("jawOpen")]])[0] > 0.97
+    err = _one_line(capsys, ["edit", n, "-o", str(tmp_path / "x.c3d"), "--weights", str(tmp_path / "w.txt")])
+    assert ".csv" in err
+    own = load(n)
+    save(replace(own, names=tuple(f"M{i}" for i in range(own.n_points)), regions={}), tmp_path / "own.c3d")
+    err = _one_line(capsys, ["edit", str(tmp_path / "own.c3d"), "-o", str(tmp_path / "y.c3d"), "--weights",
+                             str(tmp_path / "w.csv")])
+    assert "on rtedit's face" in err and not (tmp_path / "y.c3d").exists()

@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from rtedit.cli import numbers
 from rtedit.cli.output import print_json, print_warnings
 from rtedit.errors import RteditError
@@ -24,6 +26,59 @@ def add_stable_option(p) -> None:
                    help="face markers: the markers that move only with the head, for taking off its rigid motion "
                         "before decomposition (default: the layout's stable markers when the markers bear "
                         "rtedit's names; auto: the least-moving markers)")
+
+
+def add_weights_option(p) -> None:
+    p.add_argument("--weights", metavar="OUT.csv", default=None,
+                   help="marker takes on rtedit's face (the layout's marker names, or an OpenFace track's 68 "
+                        "landmarks): also write the result's fitted ARKit-style expression weights, one column "
+                        "per shape and a row per frame, for any ARKit-compatible rig")
+
+
+def check_weights_output(args, inputs: tuple, data) -> None:
+    """Right after loading, before the work: ``--weights`` names a new .csv file (or ``--force``) and the
+    markers sit on rtedit's face."""
+    if getattr(args, "weights", None) is None:
+        return
+    from rtedit.face.regions import face_marker_vertices
+    if Path(args.weights).suffix.lower() != ".csv":
+        raise RteditError(f"{args.weights}: the expression weights are written as .csv")
+    if not markers(data):
+        raise RteditError("--weights is for marker takes on a face")
+    if face_marker_vertices(data[0].names) is None:
+        raise RteditError("--weights needs markers on rtedit's face: the layout's marker names (rtedit demo face's "
+                          "markers.json) or an OpenFace track's 68 landmarks")
+    from rtedit.face.ict import load_default_face
+    units = load_default_face().units
+    if data[0].units not in (units, "unknown"):
+        raise RteditError(f"--weights: the markers are in {data[0].units}, the face in {units}")
+    from rtedit.io.safe_write import check_output as check_path
+    check_path(args.weights, force=args.force, inputs=tuple(inputs) + (args.output,))
+
+
+def write_weights(args, result, inputs: tuple):
+    """``--weights``: the result's expression weights per frame, fitted on the built-in face, as CSV.
+
+    Returns the number of frames written, or ``None`` without ``--weights``.
+    """
+    if getattr(args, "weights", None) is None:
+        return None
+    from rtedit.decompose.features import fill_gaps
+    from rtedit.face.expression_fit import ExpressionFitter, write_weights_csv
+    from rtedit.face.ict import load_default_face
+    from rtedit.face.regions import face_marker_vertices
+    face = load_default_face()
+    vertices = face_marker_vertices(result.names)
+    stable = result.regions.get("stable")
+    rigid = None
+    if stable:
+        rigid = np.zeros(result.n_points)
+        rigid[list(stable)] = 1.0
+    fitter = ExpressionFitter(face, vertices)
+    weights = fitter.fit(fill_gaps(result.positions), head_motion=True, rigid_weights=rigid)
+    write_weights_csv(args.weights, fitter.names, weights, result.fps, force=args.force,
+                      inputs=tuple(inputs) + (args.output,))
+    return weights.shape[0]
 
 
 def percent(text: str) -> float:
@@ -136,6 +191,8 @@ def run_face_transfer(args, data, inputs: tuple, spec) -> int:
         project = EditStack([])
     s = {"mode": "translate" if args.translate else "replace", **s}
     save(outcome.result, args.output, force=args.force, inputs=inputs)
+    if write_weights(args, outcome.result, inputs) is not None:
+        s["weights"] = args.weights
     if args.project:
         from rtedit.edit.project import Project, save_project
         save_project(Project(list(inputs), settings, project), args.project, force=args.force)
@@ -144,6 +201,8 @@ def run_face_transfer(args, data, inputs: tuple, spec) -> int:
         print_json(s)
         return 0
     print_face_report(s, model.n_components_, names)
+    if "weights" in s:
+        print(f"expression weights written to {args.weights}")
     print(f"written to {args.output}")
     return 0
 

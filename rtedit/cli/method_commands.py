@@ -187,6 +187,7 @@ def add_transfer(sub) -> None:
     _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.bvh")
     p.add_argument("--project", metavar="PROJECT.json", help="also save the transfer as a project")
+    face_commands.add_weights_option(p)
     p.add_argument("--force", action="store_true")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run_transfer)
@@ -232,6 +233,7 @@ def run_transfer(args) -> int:
     spec = TransferSpec(components=args.component, align_dof=args.align_dof, timing=args.timing, frames=args.range,
                         amount=amount, band=args.band, neutral=bool(args.style_neutral), style_model=style_model)
     data = face_commands.load(args, inputs)
+    face_commands.check_weights_output(args, inputs, data)
     _check_transfer_frames(args, data, inputs)
     if face_commands.markers(data):
         return face_commands.run_face_transfer(args, data, inputs, spec)
@@ -336,6 +338,7 @@ def add_edit(sub) -> None:
     _post_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT")
     p.add_argument("--project", metavar="PROJECT.json", help="also save the edits as a project")
+    face_commands.add_weights_option(p)
     p.add_argument("--force", action="store_true")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run_edit, ops=[])
@@ -404,6 +407,7 @@ def run_edit(args) -> int:
     settings = settings_from_args(args)
     data = face_commands.load(args, [args.file])
     face_commands.check_output(args, data)
+    face_commands.check_weights_output(args, inputs, data)
     if records:
         _check_cutoff(args, data, [args.file])
     if args.model:
@@ -421,10 +425,13 @@ def run_edit(args) -> int:
         save_project(Project([args.file], settings, EditStack(records)), args.project, force=args.force)
     summary = {"output": args.output, "operations": [r.to_dict() for r in records],
                "n_components": model.n_components_}
+    if face_commands.write_weights(args, outcome.result, inputs) is not None:
+        summary["weights"] = args.weights
     if args.json:
         print_json(summary)
     else:
-        print(f"{len(records)} operation(s) on {model.n_components_} components; written to {args.output}")
+        print(f"{len(records)} operation(s) on {model.n_components_} components; written to {args.output}"
+              + (f"; expression weights to {args.weights}" if "weights" in summary else ""))
     return 0
 
 

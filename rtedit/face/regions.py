@@ -57,6 +57,25 @@ def face_regions(names) -> dict:
     return out
 
 
+def face_marker_vertices(names) -> np.ndarray | None:
+    """Vertices of the built-in face under markers of these names, or ``None`` when they are not on it.
+
+    Markers named as rtedit's layout names them sit on its vertices; the 68
+    landmarks of an OpenFace track (``LM00`` .. ``LM67``) on the face's
+    Multi-PIE landmark vertices.
+    """
+    from rtedit.face.ict import load_default_face
+    from rtedit.face.layout import default_layout
+    from rtedit.io.openface import LANDMARK_NAMES
+    names = tuple(str(n) for n in names)
+    layout = default_layout()
+    if names and all(n in layout.names for n in names):
+        return np.array([layout.vertices[layout.index(n)] for n in names])
+    if names == LANDMARK_NAMES:
+        return np.asarray(load_default_face().landmarks_multipie68)
+    return None
+
+
 def with_face_regions(points: PointMotion) -> PointMotion:
     """``points`` with the layout's regions when it has none and its markers bear the layout's names."""
     if points.kind != "markers" or points.regions:
