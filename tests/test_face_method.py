@@ -302,7 +302,7 @@ def test_marker_takes_join_only_with_the_same_markers(takes):
     a = join_takes([neutral, sad])
     b = join_takes([neutral, shuffled])
     assert np.allclose(a.x, b.x)
-    fewer = replace(sad, positions=sad.positions[:, 1:], names=sad.names[1:], regions={})
+    fewer = replace(sad, positions=sad.positions[:, 1:], names=sad.names[1:], regions={}, ids=None)
     with pytest.raises(RteditError, match=f"has no marker '{sad.names[0]}'.*same markers"):
         join_takes([neutral, fewer], names=("neutral.c3d", "sad.c3d"))
     from rtedit.synth import generate
@@ -442,7 +442,7 @@ def test_cli_bad_marker_files_are_one_line(demo, capsys, tmp_path):
     err = _one_line(capsys, ["transfer", n, str(broken), "-o", str(tmp_path / "x.c3d")])
     assert "broken.c3d" in err
     take = load(n)
-    fewer = replace(take, positions=take.positions[:, 1:], names=take.names[1:], regions={})
+    fewer = replace(take, positions=take.positions[:, 1:], names=take.names[1:], regions={}, ids=None)
     save(fewer, tmp_path / "fewer.c3d")
     err = _one_line(capsys, ["decompose", n, str(tmp_path / "fewer.c3d")])
     assert "same markers" in err and "fewer.c3d" in err

@@ -92,7 +92,8 @@ def same_markers(base: PointMotion, take: PointMotion, name: str) -> PointMotion
     mine, theirs = set(base.names), set(take.names)
     if mine == theirs and len(take.names) == len(base.names):
         order = [take.names.index(n) for n in base.names]
-        return replace(take, positions=take.positions[:, order], names=base.names, regions=base.regions)
+        return replace(take, positions=take.positions[:, order], names=base.names, regions=base.regions,
+                       ids=take.ids[order])
     missing = [n for n in base.names if n not in theirs]
     extra = [n for n in take.names if n not in mine]
     what = (f"has no marker {missing[0]!r}" if missing else f"has a marker {extra[0]!r} the base has not")
