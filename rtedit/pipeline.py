@@ -23,6 +23,7 @@ from rtedit.decompose import MotionICA
 from rtedit.decompose.features import FeatureData, features
 from rtedit.decompose.marker_takes import join_takes
 from rtedit.decompose.model_file import load_model
+from rtedit.decompose.particles import ParticleData, is_particles, join_particles
 from rtedit.decompose.prepare import join
 from rtedit.edit.operations import EditError
 from rtedit.edit.project import Project
@@ -31,6 +32,7 @@ from rtedit.edit.settings import Settings
 from rtedit.edit.stack import EditResult, EditStack
 from rtedit.edit.style_model import StyleModel, give_style, load_style, project_base
 from rtedit.edit.face_emotion import transfer_emotion
+from rtedit.edit.particles import transfer_particles
 from rtedit.edit.transfer import TransferResult, stylise
 from rtedit.errors import MotionError, RteditError
 from rtedit.face.regions import with_face_regions
@@ -132,12 +134,17 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     stable region their head motion is taken off first
     (:func:`rtedit.decompose.marker_takes.join_takes`).
 
+    Particle motions join when their particles correspond (the same count
+    and ids: :func:`rtedit.decompose.particles.join_particles`), with the
+    settings' attributes decomposed beside the positions.
+
     Raises
     ------
     RteditError
-        For several particle motions (particles of two simulations do not
-        correspond), skeletons with point data, marker takes of other
-        markers.
+        For particle motions whose particles do not correspond (the paper's
+        registration problem), particles with other data, skeletons with
+        point data, marker takes of other markers, attributes for data that
+        are not particles.
     """
     dec, prep = settings.decomposition, settings.prepare
     bind_joint_map(data, settings)
@@ -156,11 +163,16 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
         return join(data, representation=dec.representation, names=names, ranges=prep.frames_for(len(data)),
                     drop_rest_pose=prep.drop_rest_pose, resample=prep.resample, retarget_to_base=prep.retarget,
                     facing=prep.facing)
+    if data and all(is_particles(d) for d in data):
+        return join_particles(data, names=names, ranges=prep.frames_for(len(data)), resample=prep.resample,
+                              attributes=dec.attributes)
+    if dec.attributes:
+        raise RteditError(f"--attributes {','.join(dec.attributes)} is for particles: the inputs are not all "
+                          "particle motions")
     if len(data) == 1:
         return features(data[0])
-    if any(getattr(d, "kind", "skeleton") == "particles" for d in data):
-        raise RteditError("particle motions cannot be joined: particles of two simulations do not correspond "
-                          "(decompose one at a time)")
+    if any(is_particles(d) for d in data):
+        raise RteditError("particles join only with particles (of the same simulation's particles)")
     if any(isinstance(d, Motion) for d in data):
         raise RteditError("a skeleton joins only with skeletons, and marker takes only with marker takes")
     raise RteditError("these point motions cannot be joined: join skeletons, or marker takes of the same markers")
@@ -197,7 +209,8 @@ def decompose(data: list, settings: Settings, names: tuple | None = None) -> Fit
         return Fitted(style.model, (), style)
     fd = features_of(data, settings, names)
     model = MotionICA(dec.n_components, variance=dec.variance, representation=dec.representation,
-                      random_state=dec.seed)
+                      random_state=dec.seed,
+                      independence="spatial" if isinstance(fd, ParticleData) else "temporal")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         model.fit(fd)
@@ -241,7 +254,9 @@ def produce(model: MotionICA, records, settings: Settings, data: list | None = N
     edited = EditStack(records).replay(model, pure=settings.pure, load_model=load_model)
     takes = getattr(model.data_, "takes", ())
     if settings.transfer is not None:
-        if takes:
+        if isinstance(model.data_, ParticleData):
+            tr = transfer_particles(model, settings.transfer, edited, pure=settings.pure)
+        elif takes:
             tr = transfer_emotion(model, settings.transfer, edited, pure=settings.pure)
         else:
             tr = stylise(model, settings.transfer, edited, post=settings.post, pure=settings.pure)

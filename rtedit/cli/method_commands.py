@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from rtedit.cli import face_commands, numbers
+from rtedit.cli import face_commands, numbers, particle_commands
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json, print_warnings
 from rtedit.cli.usage import UsageError
@@ -32,6 +32,7 @@ def _add_decomposition_options(p, default_k: int | None) -> None:
                    help="tile the base (first) clip, a looped cycle, to N cycles (default 1: as it is)")
     add_joint_map_option(p)
     face_commands.add_stable_option(p)
+    particle_commands.add_attributes_option(p)
 
 
 SHARE_MIN_DEGREES = 3.0
@@ -73,7 +74,7 @@ def settings_from_args(args, *, ranges=(), transfer=None):
                             retarget=not args.no_retarget, frames=tuple(ranges),
                             loops=(args.loop,) if args.loop > 1 else ()),
         decomposition=Decomposition(args.k if args.variance is None else None, args.variance or 0.95,
-                                    args.representation, args.seed),
+                                    args.representation, args.seed, tuple(getattr(args, "attributes", ()))),
         transfer=transfer, post=post, pure=getattr(args, "pure", False),
         joint_map=tuple(sorted(joint_map_from_args(args).items())))
     settings.check()
@@ -106,6 +107,7 @@ def _model_summary(model) -> dict:
         scores = style_scores(model.sources_, fd.frame_ranges)
         out["style_scores"] = [float(s) for s in scores]
         out["suggested_style_components"] = [c + 1 for c in auto_components(scores)]
+    out.update(particle_commands.summary(model))
     return out
 
 
@@ -144,6 +146,7 @@ def run_decompose(args) -> int:
             mark = "  <- style" if i + 1 in s["suggested_style_components"] else ""
             row += f" {s['style_scores'][i]:11.2f}{mark}"
         print(row)
+    particle_commands.print_features(s)
     if args.output:
         print(f"model written to {args.output}")
     return 0
@@ -235,6 +238,8 @@ def run_transfer(args) -> int:
     data = face_commands.load(args, inputs)
     face_commands.check_weights_output(args, inputs, data)
     _check_transfer_frames(args, data, inputs)
+    if particle_commands.particles(data):
+        return particle_commands.run_particle_transfer(args, data, inputs, spec)
     if face_commands.markers(data):
         return face_commands.run_face_transfer(args, data, inputs, spec)
     if Path(args.output).suffix.lower() != ".bvh":
@@ -424,7 +429,7 @@ def run_edit(args) -> int:
         from rtedit.edit.stack import EditStack
         save_project(Project([args.file], settings, EditStack(records)), args.project, force=args.force)
     summary = {"output": args.output, "operations": [r.to_dict() for r in records],
-               "n_components": model.n_components_}
+               "n_components": model.n_components_, **particle_commands.edit_figures(model, outcome)}
     if face_commands.write_weights(args, outcome.result, inputs) is not None:
         summary["weights"] = args.weights
     if args.json:
@@ -432,6 +437,7 @@ def run_edit(args) -> int:
     else:
         print(f"{len(records)} operation(s) on {model.n_components_} components; written to {args.output}"
               + (f"; expression weights to {args.weights}" if "weights" in summary else ""))
+        particle_commands.print_edit_figures(summary)
     return 0
 
 

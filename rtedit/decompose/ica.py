@@ -83,7 +83,11 @@ class MotionICA:
     sources_ : ndarray of shape (n_frames, k)
         ``u(t)``, zero mean and unit variance (uncorrelated when temporal).
     explained_variance_ : ndarray of shape (k,)
-        Share of the data's variance each component reconstructs.
+        Share of the data's variance each component reconstructs: its
+        motion's variance (temporal), or, as the sources of spatial ICA are
+        correlated, the variance it accounts for (the data's projection on
+        its motion, ``sum_t <x(t) - E{x}, m_i u_i(t)>``), so that the shares
+        sum to the share the k principal components hold either way.
     n_iter_ : int
     converged_ : bool
     retries_ : list of str
@@ -130,10 +134,11 @@ class MotionICA:
             w, n_iter, converged, retries = self._rotation(white.scores)
             mixing = white.dewhiten @ w.T
             sources = white.scores @ w.T
+            own = np.sum(mixing ** 2, axis=0)
         else:
-            mixing, sources, n_iter, converged, retries = self._spatial(white)
+            mixing, sources, own, n_iter, converged, retries = self._spatial(white)
         total = np.sum(white.variances)
-        explained = np.sum(mixing ** 2, axis=0) / total if total > 0 else np.zeros(k)
+        explained = own / total if total > 0 else np.zeros(k)
         order = np.argsort(-explained, kind="stable")
         mixing, sources, explained = mixing[:, order], sources[:, order], explained[order]
         peak = mixing[np.argmax(np.abs(mixing), axis=0), np.arange(k)]
@@ -177,6 +182,9 @@ class MotionICA:
         loadings times ``T W^T`` (uncentred, so that the reconstruction is
         the principal one exactly) and the time courses the scores times
         ``(T W^T)^-T``, each scaled to unit variance.
+
+        Returns mixing, sources, each component's variance accounted for
+        (not yet a share), and FastICA's iterations, convergence and retries.
         """
         loadings = white.dewhiten
         centred = loadings - loadings.mean(axis=0)
@@ -188,9 +196,12 @@ class MotionICA:
         w, n_iter, converged, retries = self._rotation(centred @ t)
         transform = t @ w.T
         mixing = loadings @ transform
-        sources = white.scores @ np.linalg.inv(transform).T
+        back = np.linalg.inv(transform).T
+        sources = white.scores @ back
         scale = sources.std(axis=0)
-        return mixing * scale, sources / scale, n_iter, converged, retries
+        # sum_t <xc(t), m_i u_i(t)> / n = m_i . (dewhiten @ back_i): the scores are orthonormal times sqrt(n)
+        accounted = np.einsum("ij,ji->i", mixing.T @ loadings, back)
+        return mixing * scale, sources / scale, accounted, n_iter, converged, retries
 
     def _check(self):
         if not hasattr(self, "mixing_"):

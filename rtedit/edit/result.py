@@ -6,6 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from rtedit.decompose.particles import ParticleData
+from rtedit.edit.particles import particle_clip
 from rtedit.edit.postprocess import PostOptions, finish, to_file_frame
 from rtedit.motion import representations
 from rtedit.motion.kinematics import positions
@@ -21,6 +23,8 @@ def clip_result(model, x: np.ndarray, clip: int, post: PostOptions):
     fd = model.data_
     start, stop = fd.frame_ranges[clip]
     rows = x[start:stop]
+    if isinstance(fd, ParticleData):
+        return particle_clip(fd, rows, clip)  # kept out of the ground (rtedit.edit.particles)
     if fd.representation == "markers":
         ref = fd.reference
         return replace(ref, positions=rows.reshape(rows.shape[0], -1, 3))

@@ -91,12 +91,17 @@ class Decomposition:
         One of :data:`rtedit.motion.representations.REPRESENTATIONS`.
     seed : int
         FastICA's random state.
+    attributes : tuple of str
+        Particles: per-particle attributes (``temperature``) decomposed with
+        the positions (:mod:`rtedit.decompose.particles`). Left out of the
+        JSON form when empty.
     """
 
     n_components: int | None = 5
     variance: float = 0.95
     representation: str = "points"
     seed: int = 0
+    attributes: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -159,6 +164,10 @@ class Settings:
         d["playback"]["loop"] = None if self.playback.loop is None else list(self.playback.loop)
         d["component_names"] = {str(i): name for i, name in self.component_names}
         d["joint_map"] = dict(self.joint_map)
+        if self.decomposition.attributes:
+            d["decomposition"]["attributes"] = list(self.decomposition.attributes)
+        else:
+            del d["decomposition"]["attributes"]
         return d
 
     @classmethod
@@ -181,6 +190,8 @@ class Settings:
             _range(r, ("prepare", "frames", i), optional=True)
             for i, r in enumerate(_list(prep.frames, ("prepare", "frames")))),
             loops=tuple(_list(prep.loops, ("prepare", "loops"))))
+        attributes = _list(parts["decomposition"].attributes, ("decomposition", "attributes"))
+        parts["decomposition"] = replace(parts["decomposition"], attributes=tuple(attributes))
         loop = parts["playback"].loop
         parts["playback"] = replace(parts["playback"], loop=_range(loop, ("playback", "loop"), optional=True))
         transfer = d.pop("transfer", None)
@@ -227,6 +238,10 @@ class Settings:
         if not (isinstance(dec.seed, int) and not isinstance(dec.seed, bool) and 0 <= dec.seed < 2 ** 32):
             raise SettingsError(f"decomposition.seed must be a whole number 0 .. 2**32 - 1, not {dec.seed!r}",
                                 ("decomposition", "seed"))
+        for i, a in enumerate(dec.attributes):
+            if not (isinstance(a, str) and a) or a in dec.attributes[:i]:
+                raise SettingsError(f"decomposition.attributes[{i}] must be an attribute's name, given once, "
+                                    f"not {_shown(a)}", ("decomposition", "attributes", i))
         if not (_finite(post.cutoff) and post.cutoff > 0):
             raise SettingsError(f"post.cutoff must be a positive number of Hz, not {post.cutoff!r}", ("post", "cutoff"))
         if not (_finite(play.speed) and play.speed > 0):
