@@ -53,7 +53,7 @@ class PointMotion:
     alive: np.ndarray = None
 
     def __post_init__(self):
-        p = np.array(self.positions, dtype=np.float64)
+        p = _frozen(self.positions, np.float64)
         if p.ndim != 3 or p.shape[2] != 3:
             raise MotionError(f"positions must have shape (frames, points, 3), got {p.shape}")
         if not (np.isfinite(self.fps) and self.fps > 0):
@@ -75,7 +75,7 @@ class PointMotion:
         n_frames, n_points = p.shape[:2]
         attributes = {}
         for key, values in dict(self.attributes).items():
-            a = np.array(values, dtype=np.float32)
+            a = _frozen(values, np.float32)
             if a.shape != (n_frames, n_points):
                 raise MotionError(f"attribute {key!r} must have shape (frames, points) = {(n_frames, n_points)}, "
                                   f"got {a.shape}")
@@ -130,6 +130,18 @@ class PointMotion:
         birth = np.where(seen, a.argmax(axis=0), -1)
         death = np.where(seen, self.n_frames - 1 - a[::-1].argmax(axis=0), -1)
         return birth, death
+
+
+def _frozen(values, dtype) -> np.ndarray:
+    """``values`` as a new array of ``dtype`` (made read-only by the caller), or ``values`` itself
+    when it already is one that nothing can change: read-only, and read-only all the way down its
+    bases (another PointMotion's arrays; the synthesised explosion's), so large data are not copied."""
+    a = values
+    while isinstance(a, np.ndarray) and not a.flags.writeable:
+        if a.base is None:
+            return values if values.dtype == dtype else np.array(values, dtype=dtype)
+        a = a.base
+    return np.array(values, dtype=dtype)
 
 
 def fill_absent(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
