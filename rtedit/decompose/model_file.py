@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from rtedit.decompose.features import FeatureData
+from rtedit.decompose.particles import ParticleData
 from rtedit.decompose.ica import INDEPENDENCE, MotionICA
 from rtedit.decompose.prepare import PreparedClip
 from rtedit.errors import FileFormatError, MotionError
@@ -29,6 +31,8 @@ def model_arrays(model: MotionICA) -> dict:
             "retries": model.retries_, "representation": fd.representation,
             "frame_ranges": [list(r) for r in fd.frame_ranges], "names": list(fd.names),
             "clips": [{"start": c.start, "stop": c.stop, "per_frame_facing": c.per_frame_facing} for c in fd.clips]}
+    if isinstance(fd, ParticleData):
+        meta["particles"] = {"attributes": list(fd.attribute_names), "scales": list(fd.attribute_scales)}
     arrays = {"format": np.array(MODEL_FORMAT), "meta": np.array(json.dumps(meta)), "mean": model.mean_,
               "mixing": model.mixing_, "sources": model.sources_, "explained_variance": model.explained_variance_,
               "x": fd.x}
@@ -83,7 +87,8 @@ def load_model(path) -> MotionICA:
     explained = z.floats("explained_variance", (k,), f"({k},) like the columns of key 'mixing'", limit=MAX_VALUE)
     representation = meta["representation"]
     reference = unpack("reference_", z) if "reference_kind" in z else None
-    _check_reference(z, reference, representation, n, dims)
+    particles = meta.get("particles")
+    _check_reference(z, reference, representation, n, dims, len(particles["attributes"]) if particles else 0)
     ranges = tuple(tuple(r) for r in meta["frame_ranges"])
     for i, (a, b) in enumerate(ranges):
         if b > n:
@@ -94,7 +99,10 @@ def load_model(path) -> MotionICA:
         z.fail("meta", f"has {len(meta['clips'])} clips for {len(ranges)} frame_ranges")
     clips = tuple(_clip(z, i, c, ranges[i]) for i, c in enumerate(meta["clips"]))
     try:
-        fd = FeatureData(x, representation, reference, ranges, tuple(meta["names"]), clips)
+        if particles is not None:
+            fd = _particle_data(z, x, reference, ranges, tuple(meta["names"]), particles)
+        else:
+            fd = FeatureData(x, representation, reference, ranges, tuple(meta["names"]), clips)
     except MotionError as e:
         z.fail("x", str(e))
     model = MotionICA(**meta["params"])
@@ -157,6 +165,26 @@ def _meta(z) -> dict:
     return meta
 
 
+def _particle_data(z, x, reference, ranges, names, particles: dict) -> ParticleData:
+    """Particle feature data again: each joined motion is its rows of the reference."""
+    if not isinstance(reference, PointMotion) or reference.kind != "particles":
+        z.fail("reference_kind", "must be particles for a model of particles (key 'meta' field particles)")
+    attributes, scales = particles.get("attributes"), particles.get("scales")
+    if not (isinstance(attributes, list) and all(isinstance(a, str) for a in attributes)
+            and isinstance(scales, list) and len(scales) == len(attributes) and all(_num(v) and v > 0 for v in scales)):
+        z.fail("meta", "particles must hold 'attributes' (names) and as many positive 'scales'")
+    for a in attributes:
+        if a not in reference.attributes:
+            z.fail("reference_attribute_names", f"has no attribute {a!r}, which key 'meta' says was decomposed")
+    motions = []
+    for a, b in ranges:
+        alive = None if reference.alive is None else reference.alive[a:b]
+        motions.append(replace(reference, positions=reference.positions[a:b], alive=alive,
+                               attributes={k: v[a:b] for k, v in reference.attributes.items()}))
+    return ParticleData(x, "markers", reference, ranges, names, (), motions=tuple(motions),
+                        attribute_names=tuple(attributes), attribute_scales=tuple(float(v) for v in scales))
+
+
 def _int(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and -2 ** 63 <= v < 2 ** 63
 
@@ -165,7 +193,7 @@ def _num(v) -> bool:
     return _int(v) or (isinstance(v, float) and math.isfinite(v))
 
 
-def _check_reference(z, reference, representation: str, n: int, dims: int) -> None:
+def _check_reference(z, reference, representation: str, n: int, dims: int, attributes: int = 0) -> None:
     """The reference motion must be what the columns of ``x`` decode against."""
     if representation == "raw":
         return
@@ -178,7 +206,7 @@ def _check_reference(z, reference, representation: str, n: int, dims: int) -> No
     if reference.n_frames != n:
         z.fail(key, f"has {reference.n_frames} frames but key 'x' has {n} rows")
     if isinstance(reference, PointMotion):
-        want = reference.n_points * 3
+        want = reference.n_points * (3 + attributes)
     else:
         want = representations.get(representation).encode(reference.frames(0, 1)).shape[1]
     if want != dims:

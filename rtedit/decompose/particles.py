@@ -40,13 +40,14 @@ REGISTRATION = ("the paper's registration problem: particles of two simulations 
                 "identities, the same emitter and seed")
 
 
-def corresponding(base: PointMotion, other: PointMotion, name: str, base_name: str) -> PointMotion:
+def corresponding(base: PointMotion, other: PointMotion, name: str, base_name: str,
+                  what: str = "the explosions cannot be joined") -> PointMotion:
     """``other`` with its particles in ``base``'s order (matched by id); one line saying why when they do not match."""
     if np.array_equal(other.ids, base.ids):
         return other
     if other.n_points != base.n_points:
         raise MotionError(f"{name} has {other.n_points} particles, {base_name} {base.n_points}: these particles do "
-                          f"not correspond, so the explosions cannot be joined ({REGISTRATION})")
+                          f"not correspond, so {what} ({REGISTRATION})")
     order = np.argsort(other.ids, kind="stable")
     where = np.searchsorted(other.ids[order], base.ids)
     where = np.minimum(where, base.n_points - 1)
@@ -55,8 +56,8 @@ def corresponding(base: PointMotion, other: PointMotion, name: str, base_name: s
         missing = int(np.argmin(found))
         strangers = int((~found).sum())
         raise MotionError(f"{name} has no particle with id {int(base.ids[missing])} of {base_name} ({strangers} of "
-                          f"{base.n_points} ids differ): these particles do not correspond, so the explosions cannot "
-                          f"be joined ({REGISTRATION})")
+                          f"{base.n_points} ids differ): these particles do not correspond, so {what} "
+                          f"({REGISTRATION})")
     idx = order[where]
     return _taken(other, idx, base)
 
@@ -145,6 +146,17 @@ def _with(motion: PointMotion, positions: np.ndarray, attributes: dict) -> Point
     return replace(motion, positions=positions, attributes={**motion.attributes, **attributes})
 
 
+def projectable(fd: "ParticleData", motion: PointMotion, name: str = "the motion") -> "ParticleData":
+    """``motion`` as the columns of ``fd`` (its particles in the model's order, its attributes at the model's
+    scales), for projecting into a model of particles."""
+    if not is_particles(motion):
+        raise MotionError(f"{name} holds {motion.kind}, not particles: it cannot be projected into a model of "
+                          "particles")
+    motion = corresponding(fd.motions[0], motion, name, "the model's", "it cannot be projected into the model")
+    return join_particles([motion], names=("projected",), resample=False, attributes=fd.attribute_names,
+                          scales=fd.attribute_scales)
+
+
 def attribute_scale(position_columns: np.ndarray, values: np.ndarray) -> float:
     """The factor that gives an attribute's columns the mean variance of the position columns (1 for a constant)."""
     var_pos = float(np.mean(np.var(position_columns, axis=0)))
@@ -155,7 +167,7 @@ def attribute_scale(position_columns: np.ndarray, values: np.ndarray) -> float:
 
 
 def join_particles(motions, *, names: tuple | None = None, ranges=None, resample: bool = True,
-                   attributes: tuple = ()) -> ParticleData:
+                   attributes: tuple = (), scales: tuple | None = None) -> ParticleData:
     """Stack particle motions of the same particles into one feature matrix.
 
     Parameters
@@ -171,6 +183,9 @@ def join_particles(motions, *, names: tuple | None = None, ranges=None, resample
     attributes : tuple of str
         Per-particle attributes to decompose with the positions
         (``temperature``); every motion must have them.
+    scales : tuple of float, optional
+        The factor of each attribute (a model's, for projecting into it);
+        default :func:`attribute_scale` of the joined data.
 
     Raises
     ------
@@ -220,11 +235,11 @@ def join_particles(motions, *, names: tuple | None = None, ranges=None, resample
     else:
         pos = np.concatenate([m.positions for m in used]) if len(used) > 1 else used[0].positions
         flat = pos.reshape(pos.shape[0], -1)
-        columns, scales = [flat], []
+        columns, given = [flat], []
         for a in attributes:
             values = np.concatenate([m.attributes[a] for m in used]).astype(np.float64)
-            scales.append(attribute_scale(flat, values))
-            columns.append(values * scales[-1])
+            given.append(attribute_scale(flat, values) if scales is None else float(scales[len(given)]))
+            columns.append(values * given[-1])
         x = np.concatenate(columns, axis=1) if attributes else flat
         reference = used[0] if len(used) == 1 else replace(
             used[0], positions=pos,
@@ -232,5 +247,5 @@ def join_particles(motions, *, names: tuple | None = None, ranges=None, resample
                         if all(k in m.attributes for m in used)},
             alive=None if all(m.alive is None for m in used) else np.concatenate([m.alive_mask for m in used]))
         return ParticleData(x, "markers", reference, frame_ranges, names, (), motions=tuple(used),
-                            attribute_names=attributes, attribute_scales=tuple(scales))
+                            attribute_names=attributes, attribute_scales=tuple(given))
     return ParticleData(x, "markers", reference, frame_ranges, names, (), motions=tuple(used))

@@ -6,6 +6,7 @@ import copy
 
 from rtedit.decompose.features import FeatureData, features
 from rtedit.decompose.ica import MotionICA
+from rtedit.decompose.particles import ParticleData, projectable
 from rtedit.decompose.prepare import prepare_clip
 from rtedit.errors import RteditError
 from rtedit.motion import representations
@@ -27,6 +28,8 @@ def project_into(model: MotionICA, data) -> MotionICA:
         clip = prepare_clip(data, base, facing="auto")
         x = representations.get(fd.representation).encode(clip.motion)
         new = FeatureData(x, fd.representation, clip.motion, ((0, x.shape[0]),), ("projected",), (clip,))
+    elif isinstance(fd, ParticleData):
+        new = projectable(fd, data)
     else:
         new = features(data)
         if new.representation != fd.representation:
