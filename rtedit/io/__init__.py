@@ -16,13 +16,14 @@ from rtedit.errors import FileFormatError, OutputPathError
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 
-READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc", ".csv": "openface"}
-WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc", ".c3d")}
+READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc", ".csv": "openface", ".ply": "ply"}
+WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc", ".c3d", ".ply")}
 
 
 def load(path: str | os.PathLike):
     """Read a motion file: BVH and rtedit-motion NPZ -> :class:`~rtedit.motion.Motion`;
-    point NPZ, C3D, TRC and OpenFace CSV (68 landmarks, :mod:`rtedit.io.openface`) ->
+    point NPZ, C3D, TRC, OpenFace CSV (68 landmarks, :mod:`rtedit.io.openface`) and PLY particle
+    sequences (``name.####.ply`` or any one numbered file of it, :mod:`rtedit.io.ply_files`) ->
     :class:`~rtedit.motion.point_motion.PointMotion`."""
     path = os.fspath(path)
     ext = Path(path).suffix.lower()
@@ -33,6 +34,9 @@ def load(path: str | os.PathLike):
     if ext not in READERS:
         known = ", ".join(sorted(READERS))
         raise FileFormatError(f"unknown file type {ext or '(no extension)'!r}; rtedit reads {known}", path)
+    if ext == ".ply":  # a sequence: a pattern with '#' names no one file
+        from rtedit.io.ply_files import read_ply_sequence
+        return read_ply_sequence(path)
     if not os.path.exists(path):
         raise FileFormatError("no such file", path)
     if ext == ".bvh":
@@ -54,7 +58,9 @@ def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = Fa
     """Write a motion by the path's extension (the mirror of :func:`load`).
 
     A skeletal motion goes to BVH (its own frame time text kept) or NPZ;
-    point data to NPZ, TRC or C3D. The file is written atomically.
+    point data to NPZ, TRC, C3D or a PLY sequence (``name.####.ply``, or
+    ``name.ply`` as ``name.0001.ply`` ...: one file per frame). Files are
+    written atomically.
 
     Parameters
     ----------
@@ -79,6 +85,9 @@ def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = Fa
     elif ext == ".npz":
         from rtedit.io.point_files import write_npz_points
         write_npz_points(obj, path, force=force, inputs=inputs)
+    elif ext == ".ply":
+        from rtedit.io.ply_files import write_ply_sequence
+        write_ply_sequence(obj, path, force=force, inputs=inputs)
     elif ext == ".c3d":
         from rtedit.io.point_files import write_c3d
         write_c3d(obj, path, force=force, inputs=inputs)

@@ -155,30 +155,38 @@ def fill_absent(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    positions : ndarray of shape (n_frames, n_points, k)
+    positions : ndarray of shape (n_frames, n_points, k) or (n_frames, n_points)
         Values where ``alive``; anything (NaN) elsewhere.
     alive : ndarray of shape (n_frames, n_points) of bool
 
     Returns
     -------
-    ndarray of shape (n_frames, n_points, k)
-        A new array, equal to ``positions`` where ``alive``.
+    ndarray
+        A new float64 array, equal to ``positions`` where ``alive``.
     """
     pos = np.array(positions, dtype=np.float64)
+    fill_absent_in_place([pos], alive)
+    return pos
+
+
+def fill_absent_in_place(arrays: list, alive: np.ndarray) -> None:
+    """:func:`fill_absent` on each of ``arrays`` (float, shape (n_frames, n_points, ...)) in place,
+    the frames before and after each absence found once for all of them."""
     alive = np.asarray(alive, dtype=bool)
-    n_frames = pos.shape[0]
-    if alive.all() or n_frames == 0:
-        return pos
+    n_frames = alive.shape[0]
+    cols = np.flatnonzero(~alive.all(axis=0) & alive.any(axis=0))  # points absent somewhere, seen somewhere
+    if n_frames == 0 or len(cols) == 0:
+        return
+    sub = alive[:, cols]
     frames = np.arange(n_frames)[:, None]
-    # the frame of the last life at or before f, and of the next at or after f
-    last = np.maximum.accumulate(np.where(alive, frames, -1), axis=0)
-    nxt = np.minimum.accumulate(np.where(alive, frames, n_frames)[::-1], axis=0)[::-1]
-    seen = alive.any(axis=0)
-    cols = np.broadcast_to(np.arange(alive.shape[1]), alive.shape)
-    lo = np.where(last >= 0, last, nxt)
-    hi = np.where(nxt < n_frames, nxt, last)
-    lo, hi = np.where(seen, lo, frames), np.where(seen, hi, frames)
-    span = np.maximum(hi - lo, 1)
-    w = np.clip((frames - lo) / span, 0.0, 1.0)[..., None]
-    filled = (1.0 - w) * pos[lo, cols] + w * pos[hi, cols]
-    return np.where(alive[..., None], pos, filled)
+    # per absent sample: the frame of the life before it and of the one after it
+    last = np.maximum.accumulate(np.where(sub, frames, -1), axis=0)
+    nxt = np.minimum.accumulate(np.where(sub, frames, n_frames)[::-1], axis=0)[::-1]
+    f, c = np.nonzero(~sub)
+    lo, hi = last[f, c], nxt[f, c]
+    lo, hi = np.where(lo >= 0, lo, hi), np.where(hi < n_frames, hi, lo)
+    w = np.clip((f - lo) / np.maximum(hi - lo, 1), 0.0, 1.0)  # 0 before a birth, 1 after a death
+    p = cols[c]
+    for a in arrays:
+        ww = w.reshape(w.shape + (1,) * (a.ndim - 2))  # float64 weights: float32 data round once
+        a[f, p] = (1 - ww) * a[lo, p] + ww * a[hi, p]
