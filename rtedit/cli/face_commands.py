@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from rtedit.cli import numbers
-from rtedit.cli.output import print_json, print_warnings
+from rtedit.cli.output import print_json
 from rtedit.errors import RteditError
 
 MARKER_SUFFIXES = (".c3d", ".trc", ".npz")
@@ -166,13 +166,9 @@ def run_face_transfer(args, data, inputs: tuple, spec) -> int:
     from rtedit.cli.method_commands import settings_from_args
     settings = settings_from_args(args, ranges=(None, args.style_range), transfer=spec)
     names = tuple(Path(p).name for p in inputs)
-    fitted = numbers.fit(data, replace(settings, transfer=None) if args.translate else settings, names)
-    print_warnings(fitted.warnings)
+    fitted = numbers.fit_for_transfer(data, replace(settings, transfer=None) if args.translate else settings, names,
+                                      args.component)
     model = fitted.model
-    if args.component != "auto":
-        for c in args.component:
-            numbers.check_component("--component", ",".join(str(c + 1) for c in args.component), c + 1,
-                                    model.n_components_)
     if args.translate:
         records, comps, scores = translation(model, spec.components, amount=spec.amount, frames=spec.frames,
                                              fade=spec.fade)

@@ -248,13 +248,8 @@ def run_transfer(args) -> int:
         raise RteditError("--translate is for marker takes (faces); a skeleton's style is replaced (6.8)")
     settings = settings_from_args(args, ranges=(None, args.style_range) if args.style else (), transfer=spec)
     _check_cutoff(args, data, inputs)
-    fitted = numbers.fit(data, settings, _names(inputs))
-    print_warnings(fitted.warnings)
+    fitted = numbers.fit_for_transfer(data, settings, _names(inputs), args.component)
     model = fitted.model
-    if args.component != "auto":
-        for c in args.component:
-            numbers.check_component("--component", ",".join(str(c + 1) for c in args.component), c + 1,
-                                    model.n_components_)
     outcome = pipeline.produce(model, (), settings, data, style=fitted.style)
     result = outcome.transfer
     save(result.motion, args.output, force=args.force, inputs=inputs)

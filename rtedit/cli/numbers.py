@@ -120,6 +120,8 @@ RANGES: dict[str, Range] = {
     "zoom": Range(float, 0.01, 100, ("--camera zoom=",),
                   why="divides the fitted camera distance: 0 divides by zero, and a hundred times either way "
                       "makes the figure a dot or puts the camera inside it"),
+    "particles": Range(int, 1, 1_000_000, ("--particles",),
+                       why="the built-in explosion's particles; a million over 120 frames are 2.9 GB of positions"),
     "cycles": Range(int, 1, 100, ("--cycles",),
                     why="gait cycles per built-in clip; 100 cycles (about two minutes) bound time and memory"),
     "loop": Range(int, 1, MAX_LOOPS, ("--loop",),
@@ -256,6 +258,19 @@ def fit(data: list, settings, names: tuple | None = None, option: str = "-k"):
             fd = pipeline.features_of(data, settings, names)
             check_k(k, fd.x, option, f"the {fd.representation} data")
         raise
+
+
+def fit_for_transfer(data: list, settings, names: tuple, components) -> object:
+    """:func:`fit`, its warnings printed, then ``--component`` (0-based indices or ``"auto"``) checked
+    against the fitted model: the one start of every transfer command (skeletons, faces, particles)."""
+    from rtedit.cli.output import print_warnings
+    fitted = fit(data, settings, names)
+    print_warnings(fitted.warnings)
+    if components != "auto":
+        text = ",".join(str(c + 1) for c in components)
+        for c in components:
+            check_component("--component", text, c + 1, fitted.model.n_components_)
+    return fitted
 
 
 def check_cutoff(cutoff: float, motion, name: str) -> None:
