@@ -126,6 +126,8 @@ CASES = [
     # demo
     ("demo --cycles", "demo --out {out}/d --cycles={v}", ["--cycles"], "2222222", {"1": 0, "101": 2}),
     ("demo --seed", "demo --out {out}/d --cycles 1 --seed={v}", ["--seed"], "2222022", {"7": 0}),
+    ("demo --particles", "demo explosion --out {out}/d --particles={v}", ["--particles"], "2222222",
+     {"1": 0, "1000001": 2}),
 ]
 
 RENDER_CASES = [
@@ -209,6 +211,7 @@ BOUNDS = {  # name: (valid values, invalid values)
     "pitch": (["-89", "89"], ["-90", "90"]),
     "zoom": (["0.01", "100"], ["0", "100.5", "nan"]),
     "cycles": (["1", "100"], ["0", "101"]),
+    "particles": (["1", "1000000"], ["0", "1000001", "1.5", "nan"]),
     "loop": (["1", "1000"], ["0", "1001", "nan", "2.5"]),
 }
 

@@ -77,6 +77,8 @@ def test_parameters_do_what_they_say():
     drift = base.positions[-1, :, 0].mean() - base.positions[0, :, 0].mean()
     assert drift > 2.0 and abs(still.positions[-1, :, 0].mean()) < 0.3
     assert plume_shape(wide, 60)["cap_radius"] > 1.2 * plume_shape(base, 60)["cap_radius"]
+    for tiny in (1, 2):  # one particle born late: nothing moves before it
+        assert explosion(tiny).positions.shape == (120, tiny, 3)
     once = explosion(500, emission=0.0)
     assert once.alive is None and (once.attributes["age"][0] == 0).all()
 
@@ -102,3 +104,34 @@ def test_the_ring_follows_its_equations():
     rise = np.diff(th.height) * 33.0
     np.testing.assert_allclose(rise[1:], 0.5 * (th.speed[1:-1] + th.speed[2:]), rtol=0.02)
     assert (th.offset == 0).all()
+
+
+def test_demo_explosion_writes_files_that_read_back(tmp_path, capsys):
+    import json
+
+    from rtedit.cli import main
+    from rtedit.io import load
+    out = tmp_path / "demo"
+    assert main(["demo", "explosion", "--out", str(out), "--particles", "600", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert (info["particles"], info["frames"], info["fps"]) == (600, 120, 33.0)
+    assert info["cap_stem_ratio_mid"] >= 2.0
+    files = sorted(p.name for p in out.iterdir())
+    assert files == [f"explosion.{i:04d}.ply" for i in range(1, 121)] + ["explosion.npz"]
+    npz, ply = load(out / "explosion.npz"), load(out / "explosion.0001.ply")
+    made = explosion(600, seed=0)
+    for got in (npz, ply):  # the simulation moves float32 particles: the PLY's floats hold them exactly
+        np.testing.assert_array_equal(got.positions, made.positions)
+        np.testing.assert_array_equal(got.alive_mask, made.alive_mask)
+        np.testing.assert_array_equal(got.ids, made.ids)
+        np.testing.assert_array_equal(got.attributes["temperature"], made.attributes["temperature"])
+        assert got.kind == "particles" and got.fps == 33.0 and got.units == "m"
+    assert main(["info", str(out / "explosion.####.ply")]) == 0
+    text = capsys.readouterr().out
+    for expect in ("particles 600", "120 at 33 fps", "attribute temperature", "attribute age", "born after"):
+        assert expect in text, text
+    assert main(["demo", "explosion", "--out", str(out), "--particles", "600"]) == 1
+    assert "file exists; use --force" in capsys.readouterr().err
+    assert main(["demo", "explosion", "--out", str(out), "--particles", "600", "--force"]) == 0
+    assert main(["demo", "explosion"]) == 1 and "needs --out DIR" in capsys.readouterr().err
+    assert main(["demo", "--out", str(tmp_path / "g"), "--particles", "5"]) == 2

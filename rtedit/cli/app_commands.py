@@ -16,9 +16,11 @@ def has_display() -> bool:
 
 def add_demo(sub) -> None:
     p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing; "
-                                    "demo face --out DIR writes the built-in face takes")
-    p.add_argument("what", nargs="?", choices=["face"], default=None,
-                   help="face: the synthetic face takes (one sentence in five emotions) instead of the gaits")
+                                    "demo face --out DIR writes the built-in face takes, demo explosion --out DIR "
+                                    "the built-in explosion")
+    p.add_argument("what", nargs="?", choices=["face", "explosion"], default=None,
+                   help="face: the synthetic face takes (one sentence in five emotions) instead of the gaits; "
+                        "explosion: the simulated explosion's particles (NPZ and a PLY sequence)")
     p.add_argument("--headless", metavar="OUT.mp4", nargs="?", const="rtedit-demo.mp4", default=None,
                    help="render the demo to a video instead of opening the editor (default rtedit-demo.mp4)")
     p.add_argument("--out", metavar="DIR", default=None,
@@ -26,6 +28,8 @@ def add_demo(sub) -> None:
                         "(with face: the face takes as C3D, face.obj and markers.json)")
     p.add_argument("--seed", type=numbers.number("seed"), default=0)
     p.add_argument("--cycles", type=numbers.number("cycles"), default=3, help="gait cycles per clip, 1 to 100 (default 3)")
+    p.add_argument("--particles", type=numbers.number("particles"), default=None,
+                   help="with explosion: particles, 1 to 1,000,000 (default 50,000)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run_demo)
@@ -47,6 +51,18 @@ def demo_session(seed: int = 0, cycles: int = 3):
 
 
 def run_demo(args) -> int:
+    if args.particles is not None and args.what != "explosion":
+        from rtedit.cli.usage import UsageError
+        raise UsageError("--particles goes with 'rtedit demo explosion'")
+    if args.what == "explosion":
+        if args.headless is not None:
+            raise RteditError("rtedit demo explosion --headless: the demo does not draw particles yet; "
+                              "rtedit demo explosion --out DIR writes them, rtedit render DIR/explosion.npz draws them")
+        if args.out is None:
+            raise RteditError("rtedit demo explosion needs --out DIR (it writes explosion.npz and the PLY sequence "
+                              "explosion.####.ply there)")
+        from rtedit.cli.commands import run_demo_explosion_files
+        return run_demo_explosion_files(args)
     if args.what == "face":
         if args.headless is not None:
             raise RteditError("rtedit demo face --headless: drawing the face is not built yet; "

@@ -108,6 +108,47 @@ def run_demo_face_files(args) -> int:
     return 0
 
 
+def run_demo_explosion_files(args) -> int:
+    """``rtedit demo explosion --out DIR``: the built-in explosion as ``explosion.npz`` and the PLY sequence
+    ``explosion.####.ply``, with its figures."""
+    from pathlib import Path
+
+    from rtedit.io import save
+    from rtedit.io.ply_files import frame_paths
+    from rtedit.io.safe_write import check_output
+    from rtedit.synth.explosion import explosion, plume_shape
+    frames, fps = 120, 33.0
+    n = 50_000 if args.particles is None else args.particles
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    npz, ply = out / "explosion.npz", out / "explosion.####.ply"
+    check_output(npz, force=args.force)
+    for path in frame_paths(ply, frames):
+        check_output(path, force=args.force)
+    cloud = explosion(n, frames=frames, fps=fps, seed=args.seed)
+    save(cloud, npz, force=args.force)
+    save(cloud, ply, force=args.force)
+    mid, last = plume_shape(cloud, frames // 2), plume_shape(cloud, frames - 1)
+    info = {"particles": cloud.n_points, "frames": cloud.n_frames, "fps": cloud.fps,
+            "duration_s": round(cloud.duration, 3), "units": cloud.units, "seed": args.seed,
+            "attributes": list(cloud.attributes), "born_by_frame": int(cloud.lifetimes()[0].max()),
+            "top_m": round(last["top"], 2), "drift_m": round(last["centroid"][0] - cloud.positions[0, :, 0].mean(), 2),
+            "cap_stem_ratio_mid": round(mid["ratio"], 2), "cap_radius_mid_m": round(mid["cap_radius"], 2),
+            "stem_radius_mid_m": round(mid["stem_radius"], 2), "npz": str(npz), "ply": str(ply)}
+    if args.json:
+        print_json(info)
+        return 0
+    print(f"explosion: {info['particles']} particles, {info['frames']} frames at {fps:g} fps "
+          f"({info['duration_s']:.2f} s), m, attributes {', '.join(info['attributes'])}; "
+          f"all born by frame {info['born_by_frame']}")
+    print(f"  mid-sequence (frame {frames // 2}): cap radius {info['cap_radius_mid_m']:.2f} m, stem "
+          f"{info['stem_radius_mid_m']:.2f} m (ratio {info['cap_stem_ratio_mid']:.1f}); last frame: top "
+          f"{info['top_m']:.1f} m, drift {info['drift_m']:.1f} m downwind")
+    print(f"  {npz}")
+    print(f"  {ply} ({frames} files)")
+    return 0
+
+
 def _other_commands():
     from rtedit.cli import app_commands, method_commands, render_command
     return app_commands.REGISTRY + method_commands.REGISTRY + render_command.REGISTRY

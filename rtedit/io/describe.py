@@ -46,12 +46,30 @@ def describe(path: str, data) -> dict:
                 "regions": {k: len(v) for k, v in data.regions.items()}}
         if gaps:
             problems.append(f"{gaps} marker samples are missing (gaps)")
+        if data.kind == "particles":
+            info.update(_particle_info(data))
     else:
         raise TypeError(f"cannot describe {type(data).__name__}")
     if info["frames"] < 2:
         problems.append("fewer than two frames")
     info["problems"] = problems
     return info
+
+
+def _particle_info(data: PointMotion) -> dict:
+    """Particles: how many exist when, and each attribute's range."""
+    birth, death = data.lifetimes()
+    alive = data.alive_mask
+    count = alive.sum(axis=1)
+    out = {"particles": data.n_points, "alive_per_frame": {"min": int(count.min()), "max": int(count.max())},
+           "born_after_first_frame": int((birth > 0).sum()), "dead_before_last_frame": int(
+               ((death >= 0) & (death < data.n_frames - 1)).sum()),
+           "ids": {"min": int(data.ids.min()), "max": int(data.ids.max())} if data.n_points else None,
+           "attributes": {}}
+    for name, values in data.attributes.items():
+        v = values[alive]
+        out["attributes"][name] = {"min": float(v.min()), "max": float(v.max())} if v.size else None
+    return out
 
 
 def _role_lines(info: dict) -> list[str]:
@@ -86,6 +104,19 @@ def format_description(info: dict) -> str:
                      f"position channels on {', '.join(info['position_joints']) or 'no joint'}")
         lines.append(f"  height    {info['height']:.3f} {info['units']}")
         lines.extend(_role_lines(info))
+    elif info["kind"] == "particles" and "particles" in info:
+        alive = info["alive_per_frame"]
+        lines.append(f"  particles {info['particles']}"
+                     + (f" (ids {info['ids']['min']}..{info['ids']['max']})" if info["ids"] else ""))
+        lives = f"{alive['min']} to {alive['max']} exist in a frame" if alive["min"] != alive["max"] \
+            else "every one in every frame"
+        lines.append(f"  alive     {lives}; {info['born_after_first_frame']} born after the first frame, "
+                     f"{info['dead_before_last_frame']} gone before the last")
+        lines.append(f"  units     {info['units']}")
+        for name, r in info["attributes"].items():
+            lines.append(f"  attribute {name}: " + (f"{r['min']:.6g} to {r['max']:.6g}" if r else "no values"))
+        if not info["attributes"]:
+            lines.append("  attribute none")
     else:
         lines.append(f"  points    {info['points']}")
         lines.append(f"  units     {info['units']}")

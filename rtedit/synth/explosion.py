@@ -170,14 +170,16 @@ def source_velocity(r, y, height: float, strength: float, core: float = SOURCE_C
     return k * r, k * dy
 
 
-def ground_field(r, y, ring: tuple, source: float, core: float):
-    """The flow above a wall at y = 0: ring ``(radius, height, circulation)`` and a source of
+def ground_field(r, y, ring: tuple | None, source: float, core: float):
+    """The flow above a wall at y = 0: ring ``(radius, height, circulation)`` (or None) and a source of
     ``source`` m^3/s at :data:`SOURCE_HEIGHT`, with their mirror images below the ground
     (the image ring turns the other way). Returns ``(u_r, u_y)``."""
-    radius, height, gamma = ring
-    ur1, uy1 = ring_velocity(r, y, radius, height, gamma, core)
-    ur2, uy2 = ring_velocity(r, y, radius, -height, -gamma, core)
-    ur, uy = ur1 + ur2, uy1 + uy2
+    ur, uy = np.zeros(np.shape(r)), np.zeros(np.shape(r))
+    if ring is not None:
+        radius, height, gamma = ring
+        ur1, uy1 = ring_velocity(r, y, radius, height, gamma, core)
+        ur2, uy2 = ring_velocity(r, y, radius, -height, -gamma, core)
+        ur, uy = ur1 + ur2, uy1 + uy2
     if source:
         for h in (SOURCE_HEIGHT, -SOURCE_HEIGHT):
             sr, sy = source_velocity(r, y, h, source)
@@ -328,6 +330,7 @@ def explosion(particles: int = 50_000, *, frames: int = 120, fps: float = 33.0, 
     pos = np.ascontiguousarray(start.T, dtype=np.float32)  # (3, n): x, y, z rows
     born = np.searchsorted(birth, np.arange(frames), side="right")  # particles born by each frame
     heights = np.empty((frames, particles), np.float32)
+    grid = extent = c_b = c_unit = None
     for f in range(frames):
         for axis in range(3):  # column by column: a third of the time of out[f] = pos.T
             out[f, :, axis] = pos[axis]
@@ -335,23 +338,35 @@ def explosion(particles: int = 50_000, *, frames: int = 120, fps: float = 33.0, 
         if f == frames - 1:
             break
         n = born[f]
+        if n == 0:  # nothing born yet
+            continue
         x, y, z = pos[0, :n], pos[1, :n], pos[2, :n]  # views: the born particles, advanced in place
         t_a, t_b = f * dt, (f + 1) * dt
         g_a, r_a, y_a, x_a = ring.at(t_a)
         g_b, r_b, y_b, x_b = ring.at(t_b)
-        grid = _Grid(1.25 * max(float(np.hypot(x - x_a, z).max()), (1.0 + 3 * CORE) * r_b) + 1.0,
-                     1.25 * max(float(y.max()), y_b + 3 * CORE * r_b) + 1.0)
+        need = (1.25 * max(float(np.hypot(x - x_a, z).max()), (1.0 + 3 * CORE) * r_b) + 1.0,
+                1.25 * max(float(y.max()), y_b + 3 * CORE * r_b) + 1.0)
+        # the grid covers the particles with room to spare and is kept while it does (its field at the end
+        # of one frame is the next one's at the start), and made anew when they outgrow it or shrink into
+        # a corner of it
+        if grid is None or any(n > e or n < 0.5 * e for n, e in zip(need, extent)):
+            extent = (1.2 * need[0], 1.2 * need[1])
+            grid = _Grid(*extent)
+            c_b, c_unit = None, None
 
-        def ring_field(g, r, h, t):
+        def ring_field(g, r, h):
             rate = entrainment * float(self_induced_speed(g, r)) / r
             ur, uy = ground_field(grid.r, grid.y, (r, h, g), 0.0, CORE * r)
             er, ey = expansion_velocity(grid.r, grid.y, r, h, rate)
             return grid.coefficients(ur + er, uy + ey)
 
-        c_a, c_b = ring_field(g_a, r_a, y_a, t_a), ring_field(g_b, r_b, y_b, t_b)
+        c_a = c_b if c_b is not None else ring_field(g_a, r_a, y_a)
+        c_b = ring_field(g_b, r_b, y_b)
         c_s = None
         if burst * np.exp(-t_a / BURST_TIME) > 1e-3:
-            c_s = grid.coefficients(*ground_field(grid.r, grid.y, (1.0, 1.0, 0.0), 1.0, 1.0))
+            if c_unit is None:
+                c_unit = grid.coefficients(*ground_field(grid.r, grid.y, None, 1.0, 1.0))
+            c_s = c_unit
 
         def flow(tt):
             s = (tt - t_a) / dt
