@@ -19,7 +19,7 @@ from rtedit.motion import representations
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 from rtedit.motion.representations import REPRESENTATIONS
-from rtedit.io.safe_write import write_atomic
+from rtedit.io.safe_write import write_npz
 
 MODEL_FORMAT = "rtedit-model/1"
 
@@ -47,13 +47,7 @@ def model_arrays(model: MotionICA) -> dict:
 
 def save_model(model: MotionICA, path, *, force: bool = False, inputs: tuple = (), extra: dict | None = None) -> None:
     """Write a fitted model; ``extra`` adds arrays (e.g. positions and component motions)."""
-    arrays = model_arrays(model)
-    arrays.update(extra or {})
-
-    def write(tmp: str):
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
-    write_atomic(path, write, force=force, inputs=inputs, suffix=".npz")
+    write_npz(path, {**model_arrays(model), **(extra or {})}, force=force, inputs=inputs)
 
 
 def load_model(path) -> MotionICA:

@@ -59,7 +59,7 @@ from rtedit.edit.transfer import TransferResult, TransferSpec, pick_components, 
 from rtedit.errors import FileFormatError, MotionError
 from rtedit.io.bvh_reader import MAX_POSITION
 from rtedit.io.npz_motion import pack, read_npz
-from rtedit.io.safe_write import write_atomic
+from rtedit.io.safe_write import write_npz
 from rtedit.motion import representations
 from rtedit.motion.contacts import foot_contacts
 from rtedit.motion.kinematics import positions
@@ -403,12 +403,7 @@ def style_arrays(style: StyleModel) -> dict:
 
 def save_style(style: StyleModel, path, *, force: bool = False, inputs: tuple = ()) -> None:
     """Write a learned style (atomically; an existing file only with ``force``)."""
-    arrays = style_arrays(style)
-
-    def write(tmp: str):
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
-    write_atomic(path, write, force=force, inputs=inputs, suffix=".npz")
+    write_npz(path, style_arrays(style), force=force, inputs=inputs)
 
 
 def load_style(path) -> StyleModel:

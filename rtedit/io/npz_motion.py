@@ -26,7 +26,7 @@ import numpy as np
 
 from rtedit.errors import FileFormatError, PointFileError
 from rtedit.io.bvh_reader import FPS_RANGE, MAX_JOINTS, MAX_POSITION
-from rtedit.io.safe_write import write_atomic
+from rtedit.io.safe_write import write_npz
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 from rtedit.motion.skeleton import Skeleton
@@ -635,7 +635,4 @@ def _npy(raw: bytes, key: str, offset: int, path: str, error) -> np.ndarray:
 
 def write_npz_motion(motion: Motion, path, *, force: bool = False, inputs: tuple = ()) -> None:
     """Write a skeletal motion as NPZ with ``format = rtedit-motion/1`` (atomically)."""
-    def write(tmp: str):
-        with open(tmp, "wb") as f:
-            np.savez(f, format=np.array(MOTION_FORMAT), **pack("", motion))
-    write_atomic(path, write, force=force, inputs=inputs, suffix=".npz")
+    write_npz(path, {"format": np.array(MOTION_FORMAT), **pack("", motion)}, force=force, inputs=inputs)

@@ -98,3 +98,13 @@ def write_text(path: str | os.PathLike, text: str, *, force: bool = False, input
         with open(tmp, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
     return write_atomic(path, write, force=force, inputs=inputs)
+
+
+def write_npz(path: str | os.PathLike, arrays: dict, *, force: bool = False, inputs: tuple = ()) -> Path:
+    """Write named arrays as an (uncompressed) NPZ archive, atomically."""
+    import numpy as np
+
+    def write(tmp: str):
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+    return write_atomic(path, write, force=force, inputs=inputs, suffix=".npz")
