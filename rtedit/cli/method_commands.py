@@ -398,8 +398,8 @@ def run_edit(args) -> int:
     from rtedit.io import save
     from rtedit.io.safe_write import check_output
     ext = Path(args.output).suffix.lower()
-    if ext not in (".bvh", ".npz", ".trc", ".c3d"):
-        raise RteditError(f"{args.output}: write .bvh (skeletons), .npz, .trc or .c3d (points)")
+    if ext not in (".bvh", ".npz", ".trc", ".c3d", ".ply"):
+        raise RteditError(f"{args.output}: write .bvh (skeletons), .npz, .trc or .c3d (points), .ply (particles)")
     inputs = (args.file,) + ((args.model,) if args.model else ())
     check_output(args.output, force=args.force, inputs=inputs)
     ops = _parse_ops(args.ops, args.fade)
