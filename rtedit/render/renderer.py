@@ -13,7 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rtedit.render import face_layer
 from rtedit.render.camera import Camera
+from rtedit.render.face_layer import FaceLayer
 from rtedit.render.geometry import cylinder, ground_marker, indexed, quad
 from rtedit.render.gpu_cache import GpuCache
 from rtedit.render.layers import MeshLayer, PointCloudLayer, SkeletonLayer
@@ -30,7 +32,7 @@ class Scene:
 
     Attributes
     ----------
-    layers : list of SkeletonLayer, PointCloudLayer or MeshLayer
+    layers : list of SkeletonLayer, PointCloudLayer, MeshLayer or FaceLayer
     camera : Camera
     ground : bool
         Draw the ground grid and the characters' shadows on it.
@@ -123,13 +125,15 @@ class Renderer:
         return self._gpu.get(self, purpose, lambda: (self.ctx.vertex_array(program, content or []),))[0]
 
     def splat(self, scene: Scene, viewport) -> None:
-        """Run the compute half of large point clouds for ``scene``, before any drawing of the frame."""
+        """Run the compute half of ``scene`` before any drawing of the frame: large point clouds, faces."""
         aspect = viewport[2] / max(viewport[3], 1)
         vp = None
         for layer in scene.layers:
             if isinstance(layer, PointCloudLayer) and layer.recon.n_points > SPLAT_ABOVE:
                 vp = vp or scene.camera.view_projection(aspect).astype("f4").tobytes()
                 self._splat_compute(layer, vp, viewport)
+            elif isinstance(layer, FaceLayer):
+                face_layer.prepare(self, layer)
 
     def idle(self) -> None:
         """Bind the renderer's own 1x1 framebuffer (before releasing a target that is bound)."""
@@ -186,6 +190,8 @@ class Renderer:
                 self._points(layer, vp, scene.camera, viewport)
             elif isinstance(layer, MeshLayer):
                 self._mesh(layer, vp, eye)
+            elif isinstance(layer, FaceLayer):
+                face_layer.draw(self, layer, vp, eye)
         ctx.disable(self.moderngl.DEPTH_TEST)
 
     def _ground(self, scene: Scene, vp: bytes) -> None:

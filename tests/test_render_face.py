@@ -1,0 +1,298 @@
+"""Faces drawn live: the mesh from a marker model on the GPU against the CPU, its closed parts, the heat map.
+
+The built-in neutral and sad takes (2 s each, one blink in each) joined and decomposed into 6
+components drive the built-in face (:class:`FaceRig.default`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from golden_images import compare
+from rtedit.render.face_mesh import CAVITY, EYE, SKIN, classify_openings, eyeball, face_geometry
+from rtedit.render.renderer import BACKGROUND, Renderer
+
+K = 6
+
+
+@pytest.fixture(scope="module")
+def rig():
+    from rtedit.face import FaceRig
+    return FaceRig.default()
+
+
+@pytest.fixture(scope="module")
+def takes():
+    from rtedit.synth.face import face_take
+    return {e: face_take(e, duration=2.0) for e in ("neutral", "sad")}
+
+
+@pytest.fixture(scope="module")
+def model(takes):
+    from rtedit.decompose import MotionICA
+    from rtedit.decompose.marker_takes import join_takes
+    return MotionICA(K, random_state=0).fit(join_takes([t.markers for t in takes.values()]))
+
+
+@pytest.fixture()
+def update(request):
+    return request.config.getoption("--update-goldens")
+
+
+def _component(model, takes, kind: str) -> int:
+    """The component that best follows a known source of the joined takes (``speech`` is the jaw)."""
+    s = np.concatenate([t.sources[kind][:, 0] for t in takes.values()])
+    u = model.sources_ - model.sources_.mean(axis=0)
+    s = s - s.mean()
+    return int(np.argmax(np.abs(s @ u) / (np.linalg.norm(u, axis=0) * np.linalg.norm(s))))
+
+
+def _open_frame(takes) -> int:
+    return int(np.argmax(takes["sad"].sources["speech"][:, 0]))  # the jaw at its widest
+
+
+def _image(gl, views, size, t):
+    from rtedit.render.compose import FrameRenderer
+    fr = FrameRenderer(gl, size, antialias="msaa")
+    img = fr.image(views, t, labels=False)
+    fr.release()
+    return img
+
+
+def _foreground(img: np.ndarray) -> np.ndarray:
+    bg = np.array([round(c * 255) for c in BACKGROUND])
+    return np.abs(img.astype(int) - bg).max(axis=-1) > 6
+
+
+# --------------------------------------------------------------------------- the geometry (no GL)
+
+def test_the_parts_close_the_head_and_face_outwards(rig):
+    g = face_geometry(rig)
+    counts = np.bincount(g.material, minlength=4)
+    assert counts[SKIN] == rig.n_vertices and counts[CAVITY] > 0 and counts[EYE] > 0
+    assert g.closed  # every edge walked once each way, copies of a rim vertex taken as the vertex
+    v = g.extend(rig.vertices)
+    n = g.normals(v)
+    for mat in (SKIN, EYE):  # outwards: the skin on average forwards, each eyeball's normals from its centre
+        idx = np.flatnonzero(g.material == mat)
+        if mat == SKIN:
+            assert n[idx].mean(axis=0) @ g.forward > 0.2
+        else:
+            for side in (idx[v[idx, 0] < 0], idx[v[idx, 0] > 0]):
+                centre = v[side].mean(axis=0)
+                assert np.all(np.einsum("ij,ij->i", n[side], v[side] - centre) > 0)
+    np.testing.assert_allclose(g.forward, [0.0, 0.0, 1.0], atol=1e-9)  # the built-in face looks along +Z
+
+
+def test_eyeballs_sit_behind_the_lids_and_follow_the_head_not_the_lids(rig):
+    from rtedit.face import load_default_face
+    g = face_geometry(rig)
+    _, eyes = classify_openings(rig.vertices, rig.openings)
+    assert len(eyes) == 2
+    face = load_default_face()
+    for loop in eyes:
+        centre, radius = eyeball(rig.vertices, loop, g.forward)
+        assert 0.9 < radius < 1.3  # cm: an eyeball (the opening is 2.4 cm wide)
+        side = "L" if centre[0] > 0 else "R"
+        for shape in (None, f"eyeBlink_{side}", f"eyeWide_{side}", f"eyeSquint_{side}"):
+            skin = rig.vertices if shape is None else face.deform({shape: 1.0})
+            assert np.linalg.norm(skin - centre, axis=1).min() > radius  # no skin inside the eye, lids shut or wide
+    # Moving the skin (a blink) moves the socket's rim with it and leaves the eyeballs where they are.
+    closed_lids = g.extend(face.deform({"eyeBlink_L": 1.0, "eyeBlink_R": 1.0}))
+    rest = g.extend(rig.vertices)
+    eye = g.material == EYE
+    np.testing.assert_array_equal(closed_lids[eye], rest[eye])
+    socket = (g.material == CAVITY) & (rest[:, 1] > 1.0)
+    assert np.abs(closed_lids[socket] - rest[socket]).max() > 0.2
+
+
+def test_the_mouth_cavity_opens_with_the_lips_and_the_bases_extend_linearly(rig):
+    from rtedit.face import load_default_face
+    g = face_geometry(rig)
+    face = load_default_face()
+    mouth = (g.material == CAVITY) & (g.extend(rig.vertices)[:, 1] < 0)
+    closed, opened = g.extend(rig.vertices), g.extend(face.deform({"jawOpen": 0.6}))
+    assert np.ptp(opened[mouth, 1]) > np.ptp(closed[mouth, 1]) + 0.5  # the pocket opens with the jaw
+    rng = np.random.default_rng(1)
+    basis, c = rng.normal(size=(rig.n_vertices, 3, 4)), rng.normal(size=4)
+    np.testing.assert_allclose(g.extend(rig.vertices + basis @ c), g.extend(rig.vertices) + g.extend_basis(basis) @ c,
+                               atol=1e-9)
+
+
+# --------------------------------------------------------------------------- GPU against CPU
+
+def test_gpu_mesh_and_normals_equal_the_cpu(gl, model):
+    from rtedit.render.face_layer import FaceModelTrack, read_back
+    rng = np.random.default_rng(0)
+    renderer = Renderer(gl)
+    gpu = FaceModelTrack(gl, model, take=1, weights=rng.uniform(0, 2, K), offsets=rng.normal(size=K))
+    cpu = FaceModelTrack(gl, model, take=1, weights=gpu.weights, offsets=gpu.offsets, gpu=False)
+    size = gpu.geometry.size
+    for t in (0.0, 17.5, 100.0):
+        gpu.set_frame(t)
+        cpu.set_frame(t)
+        p, n = read_back(renderer, gpu.layer)
+        want_p, want_n = gpu.mesh_at(t), gpu.normals_at(t)
+        assert np.abs(p - want_p).max() <= 1e-5 * size
+        err = np.linalg.norm(n - want_n, axis=1)
+        assert err.max() < 1e-3 and np.median(err) < 1e-5  # float32 cross products of millimetre triangles
+        # The CPU path (the fallback) uploads what matches the GPU to 1e-5 of the face's size.
+        p_cpu, n_cpu = read_back(renderer, cpu.layer)
+        assert np.abs(p_cpu - p).max() <= 1e-5 * size
+        assert np.linalg.norm(n_cpu - n, axis=1).max() < 1e-3
+    renderer.release()
+
+
+def test_the_mesh_carries_the_reconstructed_markers_and_the_head_motion(gl, model, takes, rig):
+    from rtedit.render.face_layer import FaceMarkerTrack, FaceModelTrack, read_back
+    renderer = Renderer(gl)
+    fd = model.data_
+    start, _ = fd.frame_ranges[1]
+    head = fd.takes[1].head
+    track = FaceModelTrack(gl, model, take=1)
+    for t in (0, 40, 90):
+        track.set_frame(t)
+        p, _ = read_back(renderer, track.layer)
+        markers = model.reconstruction()[start + t].reshape(-1, 3) @ head.rotations[t].T + head.translations[t]
+        np.testing.assert_allclose(p[track.geometry.marker_vertices], markers, atol=1e-4)  # W is exact at markers
+    # A marker file: the head's motion taken off against the rest markers and put back as the transform.
+    sad = takes["sad"].markers
+    files = FaceMarkerTrack(gl, sad, rig)
+    files.set_frame(30)
+    p, n = read_back(renderer, files.layer)
+    np.testing.assert_allclose(p[files.geometry.marker_vertices], sad.positions[30], atol=1e-4)
+    assert np.abs(p - files.mesh_at(30)).max() <= 1e-5 * files.geometry.size
+    assert np.linalg.norm(n - files.normals_at(30), axis=1).max() < 1e-3
+    truth = takes["sad"].head[30]
+    assert np.abs(files.head_at(30)[:3, :3] - truth[:3, :3]).max() < 0.02  # the fitted head turn, noise aside
+    renderer.release()
+
+
+def test_a_weight_change_uploads_only_the_coefficients(gl, model):
+    from rtedit.render.face_layer import FaceModelTrack
+    track = FaceModelTrack(gl, model, take=0)
+    basis = track.layer.recon.basis.read()
+    track.weights[2] = 0.0
+    track.set_frame(10)
+    assert track.layer.recon.basis.read() == basis
+    assert track.layer.recon.coeffs[2] == 0.0
+
+
+def test_no_view_shows_through_the_head(gl, model, takes):
+    """From every side at the widest jaw opening the head is whole: no hole in its silhouette, the open
+    mouth dark (the cavity, not the inside of the back of the head), the eyes white and iris (not skin)."""
+    from scipy.ndimage import binary_fill_holes
+    from rtedit.render.camera import Camera
+    from rtedit.render.compose import View
+    from rtedit.render.face_layer import FaceModelTrack
+    size = (160, 120)
+    track = FaceModelTrack(gl, model, take=1)
+    frame = _open_frame(takes)
+    names = track.rig.marker_names
+    markers = track.positions_at(frame)
+    mouth = markers[[names.index(n) for n in ("UpperLipInner_C", "LowerLipInner_C")]].mean(axis=0)
+    for yaw, pitch in ((0, 0), (0, -30), (35, 10), (-60, -15), (180, 0), (90, 0), (20, -80)):
+        view = View([track], Camera(tuple(mouth), 45.0, yaw, pitch), (0, 0) + size, follow=False, ground=False)
+        mask = _foreground(_image(gl, [view], size, frame / track.fps))
+        assert (binary_fill_holes(mask) == mask).all(), f"a hole in the head seen from yaw {yaw}, pitch {pitch}"
+    for yaw, pitch in ((0, 0), (25, -20), (-30, 15)):
+        cam = Camera(tuple(mouth), 6.0, yaw, pitch)
+        img = _image(gl, [View([track], cam, (0, 0) + size, follow=False, ground=False)], size, frame / track.fps)
+        x, y = np.round(cam.project(mouth[None], *size)[0]).astype(int)
+        assert img[y - 1:y + 2, x - 1:x + 2].mean() < 50, f"the mouth is not dark from yaw {yaw}, pitch {pitch}"
+    g = track.geometry
+    eyes = [g.material == EYE]
+    img = _image(gl, [View([track], Camera(tuple(markers.mean(axis=0)), 40.0, 0.0, 0.0), (0, 0) + size,
+                           follow=False, ground=False)], size, frame / track.fps)
+    cam = Camera(tuple(markers.mean(axis=0)), 40.0, 0.0, 0.0)
+    mesh = track.mesh_at(frame)
+    for side in (mesh[:, 0] < 0, mesh[:, 0] > 0):
+        eye = eyes[0] & side
+        front = mesh[eye][np.argmax(mesh[eye] @ g.forward)]  # the pupil
+        x, y = np.round(cam.project(front[None], *size)[0]).astype(int)
+        r, gr, b = img[y, x].astype(int)
+        assert not (r > gr + 30 and r > 120), f"skin where the eye is: {img[y, x]}"
+
+
+def test_the_heat_map_paints_where_a_component_acts_and_markers_show_on_the_skin(gl, model, takes):
+    from rtedit.render.face_views import face_view
+    size = (200, 200)
+    blink, jaw = _component(model, takes, "blink"), _component(model, takes, "speech")
+    views = face_view(gl, model, size, take=1, camera={"yaw": 0.0, "pitch": 0.0})
+    track = views[0].tracks[0]
+    names = track.rig.marker_names
+    cam = views[0].camera
+    t = 20
+    marker_px = np.round(cam.project(track.positions_at(t), *size)).astype(int)
+
+    def heat_near(img, which):  # the heat ramp's lightness about the named markers
+        px = marker_px[[names.index(n) for n in names if which(n)]]
+        return np.mean([img[y - 1:y + 2, x - 1:x + 2].mean() for x, y in px])
+
+    lids = lambda n: "Lid" in n and "Crease" not in n  # noqa: E731
+    lips = lambda n: "Lip" in n  # noqa: E731
+    shown = {}
+    for name, component in (("blink", blink), ("jaw", jaw)):
+        track.show_influence(component)
+        shown[name] = _image(gl, views, size, t / track.fps).astype(float)
+    # What is painted: |G_i| over its largest at a marker. The blink component moves the lids, the jaw's hardly.
+    lid_vertices = track.geometry.marker_vertices[[names.index(n) for n in names if lids(n)]]
+    lip_vertices = track.geometry.marker_vertices[[names.index(n) for n in names if lips(n)]]
+    assert track.influence(blink)[lid_vertices].mean() > 0.4 > 0.05 > track.influence(jaw)[lid_vertices].mean()
+    assert track.influence(jaw)[lip_vertices].mean() > 0.4
+    # And it is painted: lighter where the influence is (the markers' pixels; lid markers sit on the eyes' rims).
+    assert heat_near(shown["blink"], lids) > heat_near(shown["jaw"], lids) + 12
+    assert heat_near(shown["jaw"], lips) > heat_near(shown["jaw"], lids) + 25
+    # Markers on: marker-coloured dots at the markers; off: none.
+    track.show_influence(None)
+    track.layer.show_markers = True
+    img = _image(gl, views, size, t / track.fps).astype(int)
+    dots = (img[..., 2] > 170) & (img[..., 0] < 120)
+    seen = [dots[max(y - 2, 0):y + 3, max(x - 2, 0):x + 3].any() for x, y in marker_px]
+    assert np.mean(seen) > 0.8 and dots.sum() > 100
+    track.layer.show_markers = False
+    img = _image(gl, views, size, t / track.fps).astype(int)
+    assert not ((img[..., 2] > 170) & (img[..., 0] < 120)).any()
+
+
+def test_forgetting_a_face_releases_what_was_made_for_it(gl, model):
+    from rtedit.render.compose import FrameRenderer
+    from rtedit.render.face_views import face_view
+    from test_render_resources import gpu_objects_made, released
+    renderer = Renderer(gl)
+    fr = FrameRenderer(gl, (64, 48), renderer)
+    views = face_view(gl, model, (64, 48), take=0, markers=True)
+    fr.draw(views, 0.0)  # compile the programs first: they belong to the renderer, not the layer
+    renderer.forget(views[0].tracks[0].layer)
+    with gpu_objects_made() as made:
+        fr.draw(views, 0.1)
+    layer_objects = [o for o in made.values() if "Program" not in type(o).__name__ and "Compute" not in type(o).__name__]
+    assert layer_objects
+    renderer.forget(views[0].tracks[0].layer)
+    assert all(released(o) for o in layer_objects)
+    fr.release()
+    renderer.release()
+
+
+# --------------------------------------------------------------------------- golden images
+
+def test_golden_face_view(gl, model, takes, update):
+    from rtedit.render.face_views import face_view
+    size = (320, 240)
+    views = face_view(gl, model, size, take=1)
+    compare("face_view", _image(gl, views, size, _open_frame(takes) / views[0].tracks[0].fps), update)
+
+
+def test_golden_face_heat_map(gl, model, takes, update):
+    from rtedit.render.face_views import face_view
+    size = (320, 240)
+    views = face_view(gl, model, size, take=1, heat=_component(model, takes, "speech"), markers=True)
+    compare("face_heat_map", _image(gl, views, size, 20 / views[0].tracks[0].fps), update)
+
+
+def test_golden_face_grid(gl, model, takes, update):
+    from rtedit.render.face_views import face_grid
+    size = (480, 270)
+    views = face_grid(gl, model, size, take=1)
+    compare("face_grid", _image(gl, views, size, _open_frame(takes) / views[0].tracks[0].fps), update)
