@@ -1,0 +1,110 @@
+"""Frame time of the face view in software (Mesa llvmpipe) at 1280x720 with live component weights.
+
+The built-in neutral and sad takes (5 s each, 120 fps) joined and decomposed
+(k = 9), drawn on the built-in face (11,248 vertices, 12,247 with the mouth
+cavity, eyeballs and neck cap; 24,200 triangles) through the GPU path: per
+frame the 9 coefficients and the head's transform are uploaded, two compute
+passes deform the mesh and recompute its normals, then it is drawn. Every
+frame changes a weight (a slider being dragged), so no frame is a repeat.
+
+Baseline in the same run: the empty frame (clear + resolve). Also: the same
+face through the CPU path (positions and normals from numpy each frame, the
+fallback), with the heat map, with the markers, and the grid of component
+faces (10 cells). Wall time per frame including ctx.finish(), the mean of
+the best of several rounds (the 2-core machine is shared: the load average
+is printed); antialiasing none (the interactive default on a software
+rasteriser), FXAA and 4x MSAA (the export default). Target: the face view at
+60 fps or more.
+
+Run: python benchmarks/bench_face_view.py [--frames N] [--rounds R]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+
+import numpy as np
+
+SIZE = (1280, 720)
+TARGET_FPS = 60.0
+
+
+def timed(fr, views, tracks, frames: int, rounds: int, n_warm: int = 3) -> float:
+    """Seconds per frame (the best round's mean), with a live weight change on every frame."""
+    ctx = fr.ctx
+    for i in range(n_warm):
+        fr.draw(views, i / 30)
+        ctx.finish()
+    best = float("inf")
+    for r in range(rounds):
+        t = time.perf_counter()
+        for i in range(frames):
+            for tr in tracks:
+                if hasattr(tr, "weights"):
+                    tr.weights[i % tr.k] = 0.5 + 0.5 * np.cos(0.3 * (i + r * frames))  # a slider being dragged
+            fr.draw(views, (i + r * frames) / 30)
+            fr.target.resolve()
+            ctx.finish()
+        best = min(best, (time.perf_counter() - t) / frames)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=20, help="frames per round")
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    from rtedit.decompose import MotionICA
+    from rtedit.decompose.marker_takes import join_takes
+    from rtedit.render.compose import FrameRenderer, View
+    from rtedit.render.context import headless_context
+    from rtedit.render.face_layer import FaceModelTrack
+    from rtedit.render.face_views import face_grid, face_view
+    from rtedit.synth.face import face_takes
+    warnings.simplefilter("ignore")
+    ctx = headless_context()
+    print(f"{ctx.info['GL_RENDERER']}, {SIZE[0]}x{SIZE[1]}; load average {os.getloadavg()[0]:.1f} on "
+          f"{os.cpu_count()} cores")
+    takes = face_takes(("neutral", "sad"))
+    t = time.perf_counter()
+    model = MotionICA(9, random_state=0).fit(join_takes([tk.markers for tk in takes.values()]))
+    print(f"join + fit: {1e3 * (time.perf_counter() - t):.0f} ms")
+    t = time.perf_counter()
+    face = face_view(ctx, model, SIZE, take=1)
+    print(f"face track (map, parts, bases, upload): {1e3 * (time.perf_counter() - t):.0f} ms; "
+          f"{face[0].tracks[0].geometry.n_vertices} vertices, {len(face[0].tracks[0].geometry.triangles)} triangles")
+    cpu = [View([FaceModelTrack(ctx, model, take=1, gpu=False)], face[0].camera, (0, 0) + SIZE, follow=False,
+                ground=False)]
+    heat = face_view(ctx, model, SIZE, take=1)
+    heat[0].tracks[0].show_influence(0)
+    markers = face_view(ctx, model, SIZE, take=1)
+    markers[0].tracks[0].layer.show_markers = True
+    grid = face_grid(ctx, model, SIZE, take=1)
+    rows = [("empty frame (clear + resolve): baseline", []),
+            ("face view, live weights (GPU path)", face),
+            ("face view, live weights (CPU path, fallback)", cpu),
+            ("face view with the heat map (GPU path)", heat),
+            ("face view with the markers (GPU path)", markers),
+            (f"grid of component faces, {len(grid)} cells (GPU path)", grid)]
+    modes = ("none", "fxaa", "msaa")
+    renderers = {m: FrameRenderer(ctx, SIZE, antialias=m) for m in modes}
+    print(f"{'scene':52} " + " ".join(f"{m + ' ms':>9} {'fps':>6}" for m in modes))
+    results = {}
+    for name, views in rows:
+        tracks = [tr for v in views for tr in v.tracks]
+        cells = []
+        for m in modes:
+            dt = timed(renderers[m], views, tracks, args.frames, args.rounds)
+            results[(name, m)] = dt
+            cells.append(f"{dt * 1e3:9.1f} {1 / dt:6.1f}")
+        print(f"{name:52} " + " ".join(cells))
+    fps = 1.0 / results[("face view, live weights (GPU path)", "none")]
+    print(f"face view (GPU path, no antialiasing): {fps:.0f} fps; target {TARGET_FPS:.0f}: "
+          f"{'met' if fps >= TARGET_FPS else 'NOT met'}; load average now {os.getloadavg()[0]:.1f}")
+
+
+if __name__ == "__main__":
+    main()
