@@ -148,6 +148,9 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     """
     dec, prep = settings.decomposition, settings.prepare
     bind_joint_map(data, settings)
+    if dec.attributes and not (data and all(is_particles(d) for d in data)):
+        raise RteditError(f"--attributes {','.join(dec.attributes)} is for particles: the inputs are not all "
+                          "particle motions")
     if _marker_takes(data):
         if settings.transfer is not None and settings.transfer.learned:
             raise RteditError("a style learned from a neutral (--style-neutral, --style-model) is for skeletons; "
@@ -166,9 +169,6 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     if data and all(is_particles(d) for d in data):
         return join_particles(data, names=names, ranges=prep.frames_for(len(data)), resample=prep.resample,
                               attributes=dec.attributes)
-    if dec.attributes:
-        raise RteditError(f"--attributes {','.join(dec.attributes)} is for particles: the inputs are not all "
-                          "particle motions")
     if len(data) == 1:
         return features(data[0])
     if any(is_particles(d) for d in data):

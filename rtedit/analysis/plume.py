@@ -1,6 +1,6 @@
 """Reading an explosion's components (the paper's 7.3): what each one does to the plume.
 
-Three signals per frame, measured on the particles that exist in that
+Four signals per frame, measured on the particles that exist in that
 frame (Y up, the units of the data):
 
 - ``height``: the plume's top, the :data:`TOP_PERCENTILE` th percentile of
@@ -10,13 +10,16 @@ frame (Y up, the units of the data):
   percentile of the particles' horizontal distance from the plume's axis
   (the vertical line through their horizontal centroid, which the wind
   carries along);
-- ``burst``: the burst's early expansion, the growth of the cloud's spread
-  (RMS distance of the particles from their centroid) over the burst, held
-  at its last value after it. The burst ends at the first frame after the
-  spread's fastest growth where the growth has slowed to
-  :data:`BURST_END_SHARE` of that speed (and by :data:`BURST_MAX_SHARE` of
-  the motion at the latest), so the signal is the early expansion alone,
-  not the slow widening that follows.
+- ``burst``: the burst's early expansion, the mean distance of the
+  particles from where they were born (so that births, which add particles
+  at the source, do not read as a contraction), over the burst and held at
+  its last value after it. The burst ends at the first frame after the
+  fastest expansion where the expansion has slowed to
+  :data:`BURST_END_SHARE` of that speed (by :data:`BURST_MAX_SHARE` of the
+  motion at the latest), so the signal is the early expansion alone, not
+  the rise and widening that follow;
+- ``drift``: how far the particles' centroid has moved horizontally from
+  where it was in the first frame (the wind).
 
 :func:`component_features` correlates each component's source ``u_i(t)``
 with each signal over the frames (Pearson; for joined explosions over all
@@ -39,7 +42,7 @@ TOP_PERCENTILE = 98.0
 RADIUS_PERCENTILE = 90.0
 BURST_END_SHARE = 0.25
 BURST_MAX_SHARE = 1.0 / 3.0
-FEATURES = ("height", "radius", "burst")
+FEATURES = ("height", "radius", "burst", "drift")
 
 
 @dataclass(frozen=True)
@@ -48,65 +51,66 @@ class PlumeSignals:
 
     height: np.ndarray
     radius: np.ndarray
-    spread: np.ndarray
+    expansion: np.ndarray
     burst: np.ndarray
+    drift: np.ndarray
     centroid: np.ndarray
     burst_end: int
 
     def horizontal_drift(self) -> float:
         """How far the centroid moved horizontally from the first frame to the last."""
-        d = self.centroid[-1] - self.centroid[0]
-        d[UP] = 0.0
-        return float(np.linalg.norm(d))
+        return float(self.drift[-1])
 
     def rise(self) -> float:
         """The top's rise from the first frame to the last."""
         return float(self.height[-1] - self.height[0])
 
 
-def _rows(positions: np.ndarray, alive: np.ndarray | None):
-    for f in range(positions.shape[0]):
-        p = positions[f]
-        if alive is not None:
-            p = p[alive[f]]
-        yield p
-
-
 def plume_signals(positions: np.ndarray, alive: np.ndarray | None = None) -> PlumeSignals:
-    """The plume's top, girth, spread, burst and centroid per frame.
+    """The plume's top, girth, expansion, burst, drift and centroid per frame.
 
     Parameters
     ----------
     positions : ndarray of shape (n_frames, n_particles, 3)
     alive : ndarray of shape (n_frames, n_particles) of bool, optional
-        Which particles exist in which frame; a frame with none repeats the
-        previous frame's figures (zeros at the start).
+        Which particles exist in which frame (a particle is born in the
+        first frame it exists in); a frame with none repeats the previous
+        frame's figures (zeros at the start).
     """
     positions = np.asarray(positions)
-    n = positions.shape[0]
-    height, radius, spread = np.zeros(n), np.zeros(n), np.zeros(n)
+    n, count = positions.shape[:2]
+    alive = np.ones((n, count), dtype=bool) if alive is None else np.asarray(alive, dtype=bool)
+    seen = alive.any(axis=0)
+    birth = np.where(seen, alive.argmax(axis=0), 0)
+    born_at = positions[birth, np.arange(count)]
+    height, radius, expansion = np.zeros(n), np.zeros(n), np.zeros(n)
     centroid = np.zeros((n, 3))
-    for f, p in enumerate(_rows(positions, alive)):
-        if p.shape[0] == 0:
+    for f in range(n):
+        here = alive[f]
+        if not here.any():
             if f:
-                height[f], radius[f], spread[f], centroid[f] = height[f - 1], radius[f - 1], spread[f - 1], centroid[f - 1]
+                height[f], radius[f], expansion[f], centroid[f] = height[f - 1], radius[f - 1], expansion[f - 1], \
+                    centroid[f - 1]
             continue
+        p = positions[f][here]
         c = p.mean(axis=0)
-        d = p - c
-        horizontal = np.delete(d, UP, axis=1)
+        horizontal = np.delete(p - c, UP, axis=1)
         height[f] = np.percentile(p[:, UP], TOP_PERCENTILE)
         radius[f] = np.percentile(np.sqrt(np.einsum("ij,ij->i", horizontal, horizontal)), RADIUS_PERCENTILE)
-        spread[f] = np.sqrt(np.einsum("ij,ij->", d, d) / p.shape[0])
+        moved = p - born_at[here]
+        expansion[f] = np.sqrt(np.einsum("ij,ij->i", moved, moved)).mean()
         centroid[f] = c
-    burst, end = _burst(spread)
-    return PlumeSignals(height, radius, spread, burst, centroid, end)
+    burst, end = _burst(expansion)
+    shift = centroid - centroid[0]
+    shift[:, UP] = 0.0
+    return PlumeSignals(height, radius, expansion, burst, np.linalg.norm(shift, axis=1), centroid, end)
 
 
-def _burst(spread: np.ndarray) -> tuple[np.ndarray, int]:
-    n = spread.size
+def _burst(expansion: np.ndarray) -> tuple[np.ndarray, int]:
+    n = expansion.size
     if n < 3:
-        return spread - spread[0], n - 1
-    growth = np.diff(spread)
+        return expansion - expansion[0], n - 1
+    growth = np.diff(expansion)
     latest = max(2, int(np.ceil(BURST_MAX_SHARE * n)))
     peak = int(np.argmax(growth[:latest]))
     end = latest
@@ -115,7 +119,7 @@ def _burst(spread: np.ndarray) -> tuple[np.ndarray, int]:
             end = f
             break
     end = min(end, n - 1)
-    b = spread - spread[0]
+    b = expansion - expansion[0]
     b[end:] = b[end]
     return b, end
 
@@ -138,14 +142,14 @@ def _corr(u: np.ndarray, s: np.ndarray) -> float:
 
 
 def component_features(model) -> dict:
-    """Each component's correlation with the plume's height, radius and burst, and the best component for each.
+    """Each component's correlation with the plume's height, radius, burst and drift, and the best one for each.
 
     Returns
     -------
     dict
         ``components``: one object per component (numbered from 1) with
-        ``height``, ``radius`` and ``burst`` (Pearson r of ``u_i(t)`` with
-        the signal); ``best``: per signal the component with the largest
+        ``height``, ``radius``, ``burst`` and ``drift`` (Pearson r of
+        ``u_i(t)`` with the signal); ``best``: per signal the component with the largest
         ``|r|`` and its ``r``; ``signals``: how they are measured.
     """
     signals = signals_of(model.data_)
@@ -162,5 +166,6 @@ def component_features(model) -> dict:
     return {"components": rows, "best": best,
             "signals": {"height": f"{TOP_PERCENTILE:g}th percentile of particle height per frame",
                         "radius": f"{RADIUS_PERCENTILE:g}th percentile of horizontal distance from the plume's axis",
-                        "burst": "growth of the cloud's RMS spread over the burst, held after it "
-                                 f"(the burst ends at frame {signals[0].burst_end})"}}
+                        "burst": "mean distance of the particles from where they were born, over the burst and "
+                                 f"held after it (the burst ends at frame {signals[0].burst_end})",
+                        "drift": "horizontal distance of the particles' centroid from the first frame's"}}

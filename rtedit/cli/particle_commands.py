@@ -57,12 +57,13 @@ def print_features(s: dict) -> None:
     """The per-component correlations and the best component for each signal."""
     if "component_features" not in s:
         return
-    print(f"plume ({s['particles']} particles; |r| of each component's source with the plume's height, radius "
-          "and burst):")
-    print(f"{'component':>9} {'height':>7} {'radius':>7} {'burst':>7}")
-    for row in s["component_features"]:
-        print(f"{row['component']:9d} {row['height']:+7.2f} {row['radius']:+7.2f} {row['burst']:+7.2f}")
     best = s["best_components"]
+    names = list(best)
+    print(f"plume ({s['particles']} particles): r of each component's source with the plume's "
+          + ", ".join(names))
+    print(f"{'component':>9} " + " ".join(f"{n:>7}" for n in names))
+    for row in s["component_features"]:
+        print(f"{row['component']:9d} " + " ".join(f"{row[n]:+7.2f}" for n in names))
     print("  " + "; ".join(f"{name}: component {b['component']} (r = {b['r']:+.2f})" for name, b in best.items()))
     for a in s.get("attributes", ()):
         print(f"  {a['name']} decomposed with the positions (scaled by {a['scale']:.3g} to their variance)")

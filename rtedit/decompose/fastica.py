@@ -43,8 +43,8 @@ class Whitening:
     variances: np.ndarray
 
 
-GRAM_BLOCK = 1 << 21
-"""Entries of ``X`` centred at a time on the Gram route (16 MB of float64)."""
+GRAM_BLOCK = 1 << 19
+"""Entries of ``X`` centred at a time on the Gram route (4 MB of float64: a block stays in cache)."""
 
 
 def centred_gram(x: np.ndarray, mean: np.ndarray) -> np.ndarray:
@@ -126,16 +126,45 @@ def _symmetric_decorrelation(w: np.ndarray) -> np.ndarray:
     return (u * (1.0 / np.sqrt(s))) @ u.T @ w
 
 
+CONTRASTS = ("logcosh", "exp")
+
+
+def _nonlinearity(y: np.ndarray, contrast: str) -> tuple[np.ndarray, np.ndarray]:
+    """``g(y)`` and the mean of ``g'(y)`` per row for FastICA's contrast ``G``."""
+    if contrast == "logcosh":  # G = log cosh y
+        g = np.tanh(y)
+        return g, (1.0 - g * g).mean(axis=1)
+    e = np.exp(-0.5 * y * y)  # G = -exp(-y^2 / 2): for strongly super-Gaussian sources (Hyvarinen 1999)
+    return y * e, ((1.0 - y * y) * e).mean(axis=1)
+
+
+_GAUSSIAN = {"logcosh": 0.37456720749, "exp": -1.0 / np.sqrt(2.0)}
+"""E{G(v)} for a standard normal v."""
+
+
+def negentropy(y: np.ndarray, contrast: str = "logcosh") -> float:
+    """FastICA's negentropy approximation summed over the columns of ``y``: sum_i (E{G(y_i)} - E{G(v)})^2."""
+    if contrast == "logcosh":
+        values = np.logaddexp(y, -y) - np.log(2.0)  # log cosh without overflow
+    else:
+        values = -np.exp(-0.5 * y * y)
+    return float(np.sum((values.mean(axis=0) - _GAUSSIAN[contrast]) ** 2))
+
+
 def fastica(z: np.ndarray, *, seed: int, max_iter: int = 200, tol: float = 1e-4,
-            w_init: np.ndarray | None = None) -> tuple[np.ndarray, int, bool]:
-    """Unmixing rotation of whitened data by symmetric FastICA (logcosh).
+            w_init: np.ndarray | None = None, contrast: str = "logcosh") -> tuple[np.ndarray, int, bool]:
+    """Unmixing rotation of whitened data by symmetric FastICA.
 
     Parameters
     ----------
-    z : ndarray of shape (n_frames, k)
+    z : ndarray of shape (n_samples, k)
         Whitened data.
     seed : int
         Seeds the random initial rotation.
+    contrast : {"logcosh", "exp"}
+        ``G(y) = log cosh y`` (the general-purpose choice, scikit-learn's
+        default) or ``-exp(-y^2 / 2)`` (for strongly super-Gaussian
+        sources, such as the maps of a particle motion).
 
     Returns
     -------
@@ -150,8 +179,7 @@ def fastica(z: np.ndarray, *, seed: int, max_iter: int = 200, tol: float = 1e-4,
         w_init = np.random.default_rng(seed).normal(size=(k, k))
     w = _symmetric_decorrelation(np.asarray(w_init, dtype=np.float64))
     for it in range(1, max_iter + 1):
-        g = np.tanh(w @ zt)
-        g_prime = (1.0 - g * g).mean(axis=1)
+        g, g_prime = _nonlinearity(w @ zt, contrast)
         w_new = _symmetric_decorrelation(g @ z / n - g_prime[:, None] * w)
         change = np.max(np.abs(np.abs(np.einsum("ij,ij->i", w_new, w)) - 1.0))
         w = w_new

@@ -31,12 +31,25 @@ import warnings
 
 import numpy as np
 
-from rtedit.decompose.fastica import fastica, principal_variances, whiten
+from rtedit.decompose.fastica import fastica, negentropy, principal_variances, whiten
 from rtedit.decompose.features import features
 from rtedit.errors import RteditError
 
 
 INDEPENDENCE = ("temporal", "spatial")
+
+SPATIAL_STARTS = 4
+"""Random starts of spatial ICA; the one with the largest negentropy is kept."""
+
+SPATIAL_SAMPLE = 20_000
+"""Dims (drawn with the seed) spatial ICA estimates its k x k rotation on, so that its cost does not grow
+with the dims (the maps of all dims are then the loadings times the rotation)."""
+
+SPATIAL_CONTRAST = "exp"
+"""FastICA's contrast for spatial ICA. A particle motion's maps are strongly super-Gaussian (most particles
+barely take part in a pattern, a few move far), for which ``-exp(-y^2/2)`` is Hyvarinen's choice: on the
+built-in explosion at k = 5 the component that carries the wind then holds 89-99 % of the centroid's drift
+(by start and size), where logcosh leaves 84-94 % in it and the rest in the rise."""
 
 
 class ConvergenceWarning(UserWarning):
@@ -154,17 +167,20 @@ class MotionICA:
         self._unmixing = None
         return self
 
-    def _rotation(self, z: np.ndarray) -> tuple:
+    def _rotation(self, z: np.ndarray, w_init: np.ndarray | None = None, contrast: str = "logcosh") -> tuple:
         """FastICA on whitened samples ``z``, retried in the stated ways when it does not converge."""
         seed = int(self.random_state)
-        w, n_iter, converged = fastica(z, seed=seed, max_iter=self.max_iter, tol=self.tol)
+        w, n_iter, converged = fastica(z, seed=seed, max_iter=self.max_iter, tol=self.tol, w_init=w_init,
+                                       contrast=contrast)
         retries = []
         if not converged:
-            w, n_iter2, converged = fastica(z, seed=seed, max_iter=5 * self.max_iter, tol=self.tol, w_init=w)
+            w, n_iter2, converged = fastica(z, seed=seed, max_iter=5 * self.max_iter, tol=self.tol, w_init=w,
+                                            contrast=contrast)
             n_iter += n_iter2
             retries.append(f"continued from the last estimate for up to {5 * self.max_iter} more iterations")
         if not converged:
-            w, n_iter3, converged = fastica(z, seed=seed + 1009, max_iter=5 * self.max_iter, tol=self.tol)
+            w, n_iter3, converged = fastica(z, seed=seed + 1009, max_iter=5 * self.max_iter, tol=self.tol,
+                                            contrast=contrast)
             n_iter += n_iter3
             retries.append(f"restarted from another random rotation (seed {seed + 1009})")
         if retries:
@@ -173,12 +189,31 @@ class MotionICA:
                           + "; then ".join(retries) + f"; {outcome}", ConvergenceWarning, stacklevel=3)
         return w, n_iter, converged, retries
 
+    def _best_start(self, z: np.ndarray) -> np.ndarray:
+        """The best of :data:`SPATIAL_STARTS` FastICA runs from random rotations, by FastICA's own contrast.
+
+        Symmetric FastICA has local optima: on the built-in explosion at
+        k = 5 one start in three or four ends with the wind's drift spread
+        over two components (|r| 0.83-0.92 with it instead of 0.99), and
+        that one has the lowest negentropy.
+        """
+        seed = int(self.random_state)
+        best, best_c = None, -np.inf
+        for start in range(SPATIAL_STARTS):
+            w, _, _ = fastica(z, seed=seed + start, max_iter=self.max_iter, tol=self.tol, contrast=SPATIAL_CONTRAST)
+            c = negentropy(z @ w.T, SPATIAL_CONTRAST)
+            if c > best_c:
+                best, best_c = w, c
+        return best
+
     def _spatial(self, white) -> tuple:
         """Spatial ICA in the k principal components: maps independent over the dims.
 
         The dims' loadings on the principal time courses (rows of
         ``dewhiten``, ``d x k``) are the samples: centred over the dims and
-        whitened (``T``), FastICA rotates them (``W``); the maps are the
+        whitened (``T``), FastICA rotates them (``W``: the best of
+        :data:`SPATIAL_STARTS` starts, on at most :data:`SPATIAL_SAMPLE`
+        of the dims, then run to convergence); the maps are the
         loadings times ``T W^T`` (uncentred, so that the reconstruction is
         the principal one exactly) and the time courses the scores times
         ``(T W^T)^-T``, each scaled to unit variance.
@@ -193,7 +228,12 @@ class MotionICA:
             raise RteditError("the components' maps are degenerate over the dims (spatial ICA needs them "
                               "independent): use temporal independence or fewer components")
         t = (vec / np.sqrt(lam)) @ vec.T
-        w, n_iter, converged, retries = self._rotation(centred @ t)
+        sample = centred
+        if centred.shape[0] > SPATIAL_SAMPLE:  # the rotation is k x k: 20,000 samples fix it to about 1 %
+            rng = np.random.default_rng(int(self.random_state))
+            sample = centred[np.sort(rng.choice(centred.shape[0], SPATIAL_SAMPLE, replace=False))]
+        z = sample @ t
+        w, n_iter, converged, retries = self._rotation(z, self._best_start(z), SPATIAL_CONTRAST)
         transform = t @ w.T
         mixing = loadings @ transform
         back = np.linalg.inv(transform).T
