@@ -57,6 +57,18 @@ def add_render(sub) -> None:
                    help="draw the frame number and time in the bottom-left corner")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
+    face = p.add_argument_group("faces (marker files and marker models)")
+    face.add_argument("--mesh", metavar="MESH.obj", default=None,
+                      help="the face mesh the markers drive (default: the built-in face when the markers are "
+                           "rtedit's layout or OpenFace's 68 landmarks; for MediaPipe's 468 landmarks give its "
+                           "canonical face here)")
+    face.add_argument("--markers", metavar="MAP.json", default=None,
+                      help="with --mesh: marker name -> vertex index (default: the markers' first frame snapped "
+                           "onto the mesh)")
+    face.add_argument("--markers-only", action="store_true", help="draw marker files as points, not as a face")
+    face.add_argument("--show-markers", action="store_true", help="draw the markers on the face")
+    face.add_argument("--heat", action="store_true",
+                      help="with a face's component grid: paint each component's influence on its face")
     add_joint_map_option(p)
     p.add_argument("--force", action="store_true")
     p.set_defaults(run=run_render)
@@ -87,6 +99,52 @@ def _load(paths, k: int, seed: int, want_model: bool, joint_map: dict | None = N
     return items, labels, model
 
 
+def _face_rig(args, items, model):
+    """The face rig the inputs are drawn on, or ``None`` for points (and anything that is not markers)."""
+    from rtedit.motion.point_motion import PointMotion
+    from rtedit.render.face_views import rig_for
+    if args.markers_only:
+        if args.mesh or args.markers or args.show_markers or args.heat:
+            raise RteditError("--markers-only draws points: it takes no --mesh, --markers, --show-markers or --heat")
+        return None
+    markers = [d for d in items if isinstance(d, PointMotion) and d.kind == "markers"]
+    if model is not None and model.data_.representation == "markers" and not markers:
+        ref = model.data_.reference
+        markers = [ref]
+    if not markers or len(markers) != len(items or markers):
+        if args.mesh or args.markers:
+            raise RteditError("--mesh and --markers are for marker files and marker models (faces)")
+        return None
+    first = markers[0]
+    rig = rig_for(first.names, first.n_points, mesh=args.mesh, marker_map=args.markers,
+                  rest=first.positions[0] if args.mesh and not args.markers else None)
+    if rig is None and (args.show_markers or args.heat):
+        raise RteditError("--show-markers and --heat draw on a face: these markers are not one rtedit knows "
+                          "(give --mesh and --markers)")
+    return rig
+
+
+def _face_views(ctx, args, items, labels, model, rig, size):
+    """Marker files as faces side by side, or a marker model's component grid as faces."""
+    from rtedit.render.face_views import face_grid, marker_face_view, on_rig
+    if args.components or not items:
+        if model is None:
+            raise RteditError("the component grid needs a model")
+        return face_grid(ctx, model, size, rig=rig, camera=args.camera, heat=args.heat)
+    if args.heat:
+        raise RteditError("--heat paints components: add --components (or render a model file)")
+    drawn, notes = [], []
+    for d, label in zip(items, labels):
+        points, moved = on_rig(d, rig)
+        drawn.append(points)
+        if moved:
+            notes.append(f"{label or 'the markers'}: not on the mesh's face, scale or pose; retargeted onto it "
+                         "with the first frame as the neutral face")
+    print_warnings(notes)
+    return marker_face_view(ctx, drawn, rig, size, labels=labels if len(items) > 1 else None, camera=args.camera,
+                            markers=args.show_markers, up=args.up)
+
+
 def run_render(args) -> int:
     from rtedit.io.safe_write import check_output
     from rtedit.render import encode
@@ -99,9 +157,12 @@ def run_render(args) -> int:
     from rtedit.render.compose import FrameRenderer
     from rtedit.render.context import headless_context
     from rtedit.render.views import component_grid, motions_view
+    rig = _face_rig(args, items, model)
     ctx = headless_context()
     ground = not args.no_ground
-    if args.components or not items:
+    if rig is not None:
+        views = _face_views(ctx, args, items, labels, model, rig, size)
+    elif args.components or not items:
         if model is None or model.data_.representation not in ("points", "markers"):
             raise RteditError("the component grid draws point-based models (representation points or markers)")
         views = component_grid(ctx, model, size, camera=args.camera, up=args.up, ground=ground)
