@@ -95,6 +95,23 @@ def test_a_mesh_with_a_marker_map_and_markers_in_another_unit(takes, tmp_path, g
     assert np.abs(_png(tmp_path / "mm.png") - _png(tmp_path / "cm.png")).mean() < 3.0
 
 
+def test_openfaces_68_landmarks_are_drawn_on_the_built_in_face(tmp_path, gl_ctx, capsys):
+    from rtedit.face import load_default_face
+    from rtedit.io import save
+    from rtedit.io.openface import LANDMARK_NAMES
+    from rtedit.motion.point_motion import PointMotion
+    face = load_default_face()
+    w = np.zeros((10, len(face.expression_names)))
+    w[:, face.expression_index("jawOpen")] = np.linspace(0.0, 0.5, 10)
+    smaller = face.deform(w, vertices=face.landmarks_multipie68) * 0.7 + np.array([3.0, 1.0, -2.0])  # another face
+    save(PointMotion(smaller, 30.0, LANDMARK_NAMES, units="cm"), tmp_path / "of.npz")
+    capsys.readouterr()
+    out = tmp_path / "of.png"
+    assert main(["render", str(tmp_path / "of.npz"), "-o", str(out), "--size", SIZE, "--frame", "9"]) == 0
+    assert "retargeted" in capsys.readouterr().err
+    assert _skin(_png(out)) > 0.1
+
+
 def test_468_landmarks_on_mediapipes_mesh(tmp_path, gl_ctx, capsys):
     obj = SHARED_DATA / "face" / "mediapipe_canonical_face.obj"
     require(obj.is_file(), f"MediaPipe's canonical face not found at {obj}")
