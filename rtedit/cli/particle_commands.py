@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rtedit.cli import numbers
-from rtedit.cli.output import print_json, print_warnings
+from rtedit.cli.output import print_json
 from rtedit.errors import RteditError
 
 
@@ -119,13 +119,7 @@ def run_particle_transfer(args, data, inputs: tuple, spec) -> int:
     from rtedit.cli.method_commands import settings_from_args
     settings = settings_from_args(args, ranges=(None, args.style_range), transfer=spec)
     names = tuple(Path(p).name for p in inputs)
-    fitted = numbers.fit(data, settings, names)
-    print_warnings(fitted.warnings)
-    model = fitted.model
-    if args.component != "auto":
-        for c in args.component:
-            numbers.check_component("--component", ",".join(str(c + 1) for c in args.component), c + 1,
-                                    model.n_components_)
+    model = numbers.fit_for_transfer(data, settings, names, args.component).model
     outcome = pipeline.produce(model, (), settings, data)
     save(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.project:
