@@ -226,8 +226,9 @@ def run_transfer(args) -> int:
     if args.amount is not None and args.mix is not None:
         raise RteditError("--amount and --mix say the same (--mix P is --amount P/100): give one")
     amount = args.mix if args.mix is not None else 1.0 if args.amount is None else args.amount
-    if Path(args.output).suffix.lower() not in (".bvh",) + face_commands.MARKER_SUFFIXES:
-        raise RteditError(f"{args.output}: the transfer writes a .bvh file (or .c3d, .trc, .npz for markers)")
+    if Path(args.output).suffix.lower() not in (".bvh", ".ply") + face_commands.MARKER_SUFFIXES:
+        raise RteditError(f"{args.output}: the transfer writes a .bvh file (or .c3d, .trc, .npz for markers, "
+                          ".npz or .ply for particles)")
     inputs = tuple(p for p in (args.base, args.style, args.style_neutral) if p)
     check_output(args.output, force=args.force, inputs=inputs + ((args.style_model,) if args.style_model else ()))
     if args.save_style:
