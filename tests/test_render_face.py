@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from golden_images import compare
+
 from rtedit.render.face_mesh import CAVITY, EYE, SKIN, classify_openings, eyeball, face_geometry
 from rtedit.render.renderer import BACKGROUND, Renderer
 
@@ -183,6 +183,7 @@ def test_no_view_shows_through_the_head(gl, model, takes):
     """From every side at the widest jaw opening the head is whole: no hole in its silhouette, the open
     mouth dark (the cavity, not the inside of the back of the head), the eyes white and iris (not skin)."""
     from scipy.ndimage import binary_fill_holes
+
     from rtedit.render.camera import Camera
     from rtedit.render.compose import View
     from rtedit.render.face_layer import FaceModelTrack
@@ -211,7 +212,7 @@ def test_no_view_shows_through_the_head(gl, model, takes):
         eye = eyes[0] & side
         front = mesh[eye][np.argmax(mesh[eye] @ g.forward)]  # the pupil
         x, y = np.round(cam.project(front[None], *size)[0]).astype(int)
-        r, gr, b = img[y, x].astype(int)
+        r, gr, _ = img[y, x].astype(int)
         assert not (r > gr + 30 and r > 120), f"skin where the eye is: {img[y, x]}"
 
 
@@ -230,8 +231,8 @@ def test_the_heat_map_paints_where_a_component_acts_and_markers_show_on_the_skin
         px = marker_px[[names.index(n) for n in names if which(n)]]
         return np.mean([img[y - 1:y + 2, x - 1:x + 2].mean() for x, y in px])
 
-    lids = lambda n: "Lid" in n and "Crease" not in n  # noqa: E731
-    lips = lambda n: "Lip" in n  # noqa: E731
+    lids = lambda n: "Lid" in n and "Crease" not in n
+    lips = lambda n: "Lip" in n
     shown = {}
     for name, component in (("blink", blink), ("jaw", jaw)):
         track.show_influence(component)
@@ -239,7 +240,8 @@ def test_the_heat_map_paints_where_a_component_acts_and_markers_show_on_the_skin
     # What is painted: |G_i| over its largest at a marker. The blink component moves the lids, the jaw's hardly.
     lid_vertices = track.geometry.marker_vertices[[names.index(n) for n in names if lids(n)]]
     lip_vertices = track.geometry.marker_vertices[[names.index(n) for n in names if lips(n)]]
-    assert track.influence(blink)[lid_vertices].mean() > 0.4 > 0.05 > track.influence(jaw)[lid_vertices].mean()
+    assert track.influence(blink)[lid_vertices].mean() > 0.4
+    assert track.influence(jaw)[lid_vertices].mean() < 0.05
     assert track.influence(jaw)[lip_vertices].mean() > 0.4
     # And it is painted: lighter where the influence is (the markers' pixels; lid markers sit on the eyes' rims).
     assert heat_near(shown["blink"], lids) > heat_near(shown["jaw"], lids) + 12
@@ -257,9 +259,10 @@ def test_the_heat_map_paints_where_a_component_acts_and_markers_show_on_the_skin
 
 
 def test_forgetting_a_face_releases_what_was_made_for_it(gl, model):
+    from test_render_resources import gpu_objects_made, released
+
     from rtedit.render.compose import FrameRenderer
     from rtedit.render.face_views import face_view
-    from test_render_resources import gpu_objects_made, released
     renderer = Renderer(gl)
     fr = FrameRenderer(gl, (64, 48), renderer)
     views = face_view(gl, model, (64, 48), take=0, markers=True)

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import SHARED_DATA, require
+
 from rtedit.cli import main
 
 SIZE = "240x180"

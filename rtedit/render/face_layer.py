@@ -7,9 +7,11 @@
   depends on the number of markers or vertices. A compute pass writes the
   deformed vertices, a second their normals (area-weighted, from each
   vertex's triangles), both before anything is drawn in the frame.
-- :class:`FaceMarkerTrack`: marker takes (a file) through the rig's map on
-  the CPU, the head's motion taken off first and put back as the transform;
-  the same two passes then place the mesh and give its normals.
+- :class:`FaceMarkerTrack` (GPU path): marker takes (a file) through the
+  rig's map ``V = V0 + W (X - X0)``: ``V0`` and ``W`` (extended to the
+  parts) go to the GPU once, each frame the markers' displacements (the
+  head's motion taken off first) and the head's transform; a compute pass
+  maps them onto the mesh, the normal pass follows.
 - ``gpu=False`` on either: the CPU path, the fallback. Positions and
   normals are computed in numpy (:meth:`FaceTrack.mesh_at`,
   :meth:`FaceTrack.normals_at`) and uploaded each frame; no compute shader
@@ -55,6 +57,10 @@ class FaceLayer:
     show_face, show_markers : bool
     heat : ndarray of shape (n_vertices,) or None
         0 to 1 per vertex, painted on the skin (:meth:`set_heat`).
+    source : FaceLayer or None
+        Another layer whose deformed vertices and normals this one draws
+        (no passes of its own): the same face shown twice, with a heat map
+        or markers in one view only (:meth:`FaceTrack.alias`).
     """
 
     geometry: FaceGeometry
@@ -69,8 +75,11 @@ class FaceLayer:
     label: str = ""
     cpu_positions: np.ndarray | None = None
     cpu_normals: np.ndarray | None = None
-    version: int = 0       # bumped when the CPU path's positions change
+    marker_weights: np.ndarray | None = None  # a marker take's map W (n_vertices, n_markers), float32
+    marker_moves: np.ndarray | None = None    # its markers' displacements this frame, (n_markers, 3)
+    version: int = 0       # bumped when the CPU path's positions (or the markers' displacements) change
     heat_version: int = 0  # bumped by set_heat
+    source: FaceLayer | None = None  # drawn from this layer's deformed mesh (FaceTrack.alias), its own heat and markers
 
     def __post_init__(self):
         if not self.marker_radius:
@@ -122,7 +131,7 @@ class FaceTrack(Track):
     """
 
     def _init(self, ctx, geometry: FaceGeometry, recon: Reconstruction, heads, *, gpu: bool, label: str,
-              up: str, color) -> None:
+              up: str, color, **fields) -> None:
         self.geometry = geometry
         self.up = up
         self.gpu = bool(gpu)
@@ -132,7 +141,7 @@ class FaceTrack(Track):
             heads = np.asarray(heads, dtype=np.float64)
             self._head = (_quats(heads[:, :3, :3]), heads[:, :3, 3].copy())
         kwargs = {} if color is None else {"color": np.asarray(color, dtype=np.float64)}
-        self.layer = FaceLayer(geometry, recon, gpu=self.gpu, label=label, **kwargs)
+        self.layer = FaceLayer(geometry, recon, gpu=self.gpu, label=label, **kwargs, **fields)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
 
@@ -141,9 +150,10 @@ class FaceTrack(Track):
         m = np.eye(4)
         if self._head is None:
             return m
-        from scipy.spatial.transform import Rotation
-        q = _lerp_rows(self._head[0], t)
-        m[:3, :3] = Rotation.from_quat(q / np.linalg.norm(q)).as_matrix()
+        x, y, z, w = _lerp_rows(self._head[0], t) / np.linalg.norm(_lerp_rows(self._head[0], t))
+        m[:3, :3] = ((1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)),
+                     (2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)),
+                     (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)))
         m[:3, 3] = _lerp_rows(self._head[1], t)
         return m
 
@@ -186,6 +196,35 @@ class FaceTrack(Track):
     def positions_at(self, t: float) -> np.ndarray:
         """The markers' world positions: the face, for framing and labels (not the back of the head)."""
         return self._world(self.markers_at(t), t)[:, :3]
+
+    def alias(self, label: str = "") -> FaceAlias:
+        """This face drawn again from the same deformed mesh, with a heat map and markers of its own."""
+        return FaceAlias(self, label)
+
+
+class FaceAlias(Track):
+    """A :class:`FaceTrack` drawn a second time: its frame and GPU mesh are the source's (one set of
+    compute passes for both), its layer's heat map and markers its own. Release the source's
+    reconstruction only (this layer holds the same one)."""
+
+    def __init__(self, source: FaceTrack, label: str = ""):
+        self.source = source
+        self.n_frames, self.fps, self.up, self.offset = source.n_frames, source.fps, source.up, source.offset
+        self.geometry = source.geometry
+        src = source.layer
+        self.layer = FaceLayer(src.geometry, src.recon, gpu=src.gpu, color=src.color, label=label, source=src)
+
+    def set_frame(self, t: float) -> None:
+        self.source.set_frame(t)
+
+    def positions_at(self, t: float) -> np.ndarray:
+        return self.source.positions_at(t)
+
+    def influence(self, component: int) -> np.ndarray:
+        return self.source.influence(component)
+
+    def show_influence(self, component: int | None) -> None:
+        self.layer.set_heat(None if component is None else self.influence(component))
 
 
 class FaceModelTrack(FaceTrack):
@@ -269,7 +308,8 @@ class FaceMarkerTrack(FaceTrack):
     region, else the least-moving markers) against the rig's rest markers,
     taken off, and put back as the per-frame transform, so the eyeballs and
     the cavity follow the head; the mesh in the head's frame is
-    ``V0 + W (X - X0)`` per frame, on the CPU.
+    ``V0 + W (X - X0)``, on the GPU from the markers' displacements each
+    frame (``V0`` and ``W`` uploaded once), on the CPU for the CPU path.
 
     Parameters
     ----------
@@ -294,9 +334,13 @@ class FaceMarkerTrack(FaceTrack):
         self.markers = x
         geometry = geometry_of(rig)
         self._n = geometry.n_vertices
-        recon = Reconstruction(ctx, np.zeros((self._n, 3)), per_frame=True) if gpu else \
-            Reconstruction(ctx, np.zeros((1, 3)))
-        self._init(ctx, geometry, recon, heads, gpu=gpu, label=label, up=up, color=color)
+        weights = None
+        if gpu:
+            rest, weights = _extended_map(rig, geometry)
+            recon = Reconstruction(ctx, rest)
+        else:
+            recon = Reconstruction(ctx, np.zeros((1, 3)))
+        self._init(ctx, geometry, recon, heads, gpu=gpu, label=label, up=up, color=color, marker_weights=weights)
 
     def local_at(self, t: float) -> np.ndarray:
         return self.geometry.extend(self.rig.map.apply(_lerp_rows(self.markers, t)))
@@ -305,7 +349,18 @@ class FaceMarkerTrack(FaceTrack):
         return _lerp_rows(self.markers, t)
 
     def _upload(self, t: float) -> None:
-        self.layer.recon.set_frame(frame=self.local_at(t))
+        layer = self.layer
+        moves = _lerp_rows(self.markers, t) - self.rig.rest_markers
+        if layer.marker_moves is None or not np.array_equal(moves, layer.marker_moves):
+            layer.marker_moves = moves
+            layer.version += 1
+
+
+@lru_cache(maxsize=4)
+def _extended_map(rig, geometry: FaceGeometry) -> tuple:
+    """``V0`` and ``W`` of a rig extended to the parts, (n_vertices, 3) and float32 (n_vertices, n_markers)."""
+    w = rig.weights
+    return geometry.extend(rig.vertices), np.ascontiguousarray(np.concatenate([w, geometry.extra @ w]), dtype="f4")
 
 
 def _head_motion(points, rig, x: np.ndarray) -> tuple:
@@ -345,24 +400,33 @@ class _FaceGpu:
         self.__dict__.update(objects)
         self.version = -1
         self.heat_version = -1
-
-    def release(self) -> None:
-        pass
+        self.inputs = None  # what the compute passes last ran on
 
     def release(self) -> None:
         pass
 
 
 def _gpu(renderer, layer: FaceLayer) -> tuple:
-    """The layer's buffers and vertex arrays (one per material, over its range of triangles), made once."""
+    """The layer's buffers and vertex arrays (one per material, over its range of triangles), made once.
+
+    An alias (:attr:`FaceLayer.source`) makes only its heat buffer and vertex arrays; it draws the
+    source's vertices, normals and triangles (forget the alias with its source).
+    """
     def make():
         ctx, g = renderer.ctx, layer.geometry
         n = g.n_vertices
-        positions, normals = ctx.buffer(reserve=16 * n), ctx.buffer(reserve=16 * n)
         heat = ctx.buffer(np.zeros(n, dtype="f4").tobytes())
-        index = ctx.buffer(g.triangles.astype("i4").tobytes())
-        offsets, incident = ctx.buffer(g.incident_offsets.tobytes()), ctx.buffer(g.incident.tobytes())
-        aux = ctx.buffer(g.aux.astype("f4").tobytes())
+        if layer.source is not None:
+            src = _gpu(renderer, layer.source)
+            positions, normals, index, offsets, incident, aux = (src.positions, src.normals, src.index, src.offsets,
+                                                                 src.incident, src.aux)
+            own = ()
+        else:
+            positions, normals = ctx.buffer(reserve=16 * n), ctx.buffer(reserve=16 * n)
+            index = ctx.buffer(g.triangles.astype("i4").tobytes())
+            offsets, incident = ctx.buffer(g.incident_offsets.tobytes()), ctx.buffer(g.incident.tobytes())
+            aux = ctx.buffer(g.aux.astype("f4").tobytes())
+            own = (positions, normals, index, offsets, incident, aux)
         parts = []
         for material, first, count in g.ranges:
             prog = renderer.shaders.program("face.vert", "face.frag", defines={"MATERIAL": material})
@@ -373,18 +437,49 @@ def _gpu(renderer, layer: FaceLayer) -> tuple:
         dots = ctx.vertex_array(renderer.shaders.program("face_markers.vert", "sphere.frag"),
                                 [(renderer._quad, "2f", "in_corner"), (markers, "i/i", "in_vertex")])
         dots.instances = len(g.marker_vertices)
+        weights = moves = None
+        if layer.marker_weights is not None and layer.source is None:  # a marker take's map, uploaded once; its displacements each frame
+            w = layer.marker_weights
+            packed = np.zeros((n, -(-w.shape[1] // 4) * 4), dtype="f4")  # four markers to a vec4
+            packed[:, :w.shape[1]] = w
+            weights = ctx.buffer(packed.tobytes())
+            moves = ctx.buffer(reserve=12 * packed.shape[1])
         state = _FaceGpu(positions=positions, normals=normals, heat=heat, index=index, offsets=offsets,
-                         incident=incident, dots=dots, parts=parts)
-        return (positions, normals, heat, index, offsets, incident, aux, markers, dots, *(p[0] for p in parts), state)
+                         incident=incident, aux=aux, dots=dots, parts=parts, weights=weights, moves=moves)
+        return (*own, heat, markers, dots, weights, moves, *(p[0] for p in parts), state)
     return renderer._gpu.get(layer, "face", make)[-1]
 
 
 def prepare(renderer, layer: FaceLayer) -> None:
-    """The compute half, before anything of the frame is drawn: deform and normals (or the CPU path's upload)."""
+    """The compute half, before anything of the frame is drawn: deform and normals (or the CPU path's upload).
+
+    The passes run only when their inputs changed (the coefficients, the head's transform and
+    placement, a marker take's displacements): a paused view costs them nothing.
+    """
     state = _gpu(renderer, layer)
     n = layer.geometry.n_vertices
-    if layer.gpu:
-        deform = renderer.shaders.compute("face_deform.comp")
+    if layer.source is not None:  # the source's passes (they run once a frame, whichever view asks first)
+        prepare(renderer, layer.source)
+        inputs = state.inputs
+    else:
+        inputs = (layer.recon.coeffs.tobytes(), layer.recon.world.tobytes(), layer.version) if layer.gpu else None
+    if layer.source is not None or (layer.gpu and inputs == state.inputs):
+        pass  # nothing moved since the last passes (paused, or the same frame in another view): they stand
+    elif layer.gpu:
+        state.inputs = inputs
+        if state.weights is not None:  # marker takes: V0 + W (X - X0)
+            quads = state.weights.size // (16 * n)
+            if state.version != layer.version and layer.marker_moves is not None:
+                moves = np.zeros((4 * quads, 3), dtype="f4")
+                moves[:len(layer.marker_moves)] = layer.marker_moves
+                state.moves.write(np.ascontiguousarray(moves.reshape(quads, 4, 3).transpose(0, 2, 1)))
+                state.version = layer.version
+            deform = renderer.shaders.compute("face_map.comp")
+            state.weights.bind_to_storage_buffer(9)
+            state.moves.bind_to_storage_buffer(10)
+            deform["n_quads"].value = quads
+        else:  # a model: C + sum_i c_i G_i
+            deform = renderer.shaders.compute("face_deform.comp")
         layer.recon.bind(deform)
         state.positions.bind_to_storage_buffer(3)
         deform.run((n + GROUP - 1) // GROUP)
@@ -397,7 +492,7 @@ def prepare(renderer, layer: FaceLayer) -> None:
         shade["n_vertices"].value = n
         shade.run((n + GROUP - 1) // GROUP)
         renderer.ctx.memory_barrier()
-    elif state.version != layer.version and layer.cpu_positions is not None:
+    elif state.version != layer.version and layer.cpu_positions is not None:  # the CPU path
         data = np.zeros((n, 4), dtype="f4")
         data[:, :3] = layer.cpu_positions
         data[:, 3] = 1.0

@@ -121,7 +121,7 @@ class FaceGeometry:
         extra = (self.extra @ g.reshape(self.n_rig, -1)).reshape(-1, 3, g.shape[2])
         return np.concatenate([g, extra])
 
-    def aligned(self, rotation: np.ndarray, translation: np.ndarray) -> "FaceGeometry":
+    def aligned(self, rotation: np.ndarray, translation: np.ndarray) -> FaceGeometry:
         """The parts placed for a head frame that is the rest frame moved by ``p -> R p + t``.
 
         The rig's vertices come from the markers, already in that frame; the
@@ -276,7 +276,7 @@ def _eye(b: _Builder, v: np.ndarray, loop: np.ndarray, forward: np.ndarray) -> N
     first = b.n_rig + len(b.offset)
     ids = [b.vertex({}, centre + radius * d, EYE, tuple(float(x) for x in d)) for d in dirs]
     front, back = ids[0], ids[-1]
-    ring = lambda i: ids[1 + (i - 1) * around: 1 + i * around]  # noqa: E731 - ring i = 1 .. along - 1
+    ring = lambda i: ids[1 + (i - 1) * around: 1 + i * around]
     tris = [(front, ring(1)[j], ring(1)[(j + 1) % around]) for j in range(around)]
     for i in range(1, along - 1):
         r0, r1 = ring(i), ring(i + 1)

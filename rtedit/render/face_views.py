@@ -39,7 +39,7 @@ def face_titles(model, members) -> list[str]:
             + (" style" if any(i in style for i in m) else "") for m in members]
 
 
-def _camera(tracks, size, camera: dict | None):
+def face_camera(tracks, size, camera: dict | None):
     """The faces' framing: :data:`FACE_CAMERA` unless a preset is asked for, the asked angles and zoom on top."""
     camera = dict(camera or {})
     settings = {} if "preset" in camera else dict(FACE_CAMERA)
@@ -59,13 +59,13 @@ def face_view(ctx, model, size: tuple[int, int], *, rig=None, take: int | None =
     track.layer.show_markers = markers
     if heat is not None:
         track.show_influence(heat)
-    return [View([track], _camera([track], size, camera), (0, 0) + tuple(size), follow=False, ground=False)]
+    return [View([track], face_camera([track], size, camera), (0, 0) + tuple(size), follow=False, ground=False)]
 
 
 def faces_side_by_side(ctx, tracks: list, size: tuple[int, int], *, titles=None, camera: dict | None = None) -> list[View]:
     """Face tracks in cells of their own, left to right, through one shared framing (Fig. 5 and 6)."""
     cells = face_cells(len(tracks), size)
-    cam = _camera(tracks[:1], cells[0][2:], camera)
+    cam = face_camera(tracks[:1], cells[0][2:], camera)
     titles = list(titles or [""] * len(tracks))
     return [View([tr], cam, cell, title=title, follow=False, ground=False)
             for tr, cell, title in zip(tracks, cells, titles)]
@@ -80,7 +80,7 @@ def face_grid(ctx, model, size: tuple[int, int], *, rig=None, take: int | None =
     The head is held still by default, so the faces compare at a glance.
     """
     members = groups.components if groups is not None else [[i] for i in range(model.n_components_)]
-    common = dict(take=take, weights=weights, offsets=offsets, sources=sources, head=head)
+    common = {"take": take, "weights": weights, "offsets": offsets, "sources": sources, "head": head}
     tracks = [FaceModelTrack(ctx, model, rig, components=m, **common) for m in members]
     tracks.append(FaceModelTrack(ctx, model, rig, color=None, **common))
     if heat:
@@ -180,7 +180,7 @@ def on_rig(points, rig) -> tuple:
     from rtedit.face.rbf import similarity_procrustes
     x = fill_gaps(rig._reorder(points))
     rest = rig.rest_markers
-    scale, rotation, shift = similarity_procrustes(x[0], rest)
+    scale = similarity_procrustes(x[0], rest)[0]
     rigid = similarity_procrustes(x[0], rest, scaling=False)
     aligned = x[0] @ rigid[1].T + rigid[2]
     size = float(np.ptp(rig.vertices, axis=0).max())
