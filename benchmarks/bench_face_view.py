@@ -16,7 +16,13 @@ is printed); antialiasing none (the interactive default on a software
 rasteriser), FXAA and 4x MSAA (the export default). Target: the face view at
 60 fps or more.
 
-Run: python benchmarks/bench_face_view.py [--frames N] [--rounds R]
+With ``--editor``: the face demo in the editor instead (``rtedit demo face``'s
+session under Xvfb at 1280x720, playing: A, B and the result in the main
+view, the Face panel's heat map, the component grid), frames per second
+beside the interface alone (the same window with the 3-D views off) and
+with the grid's cells drawn as faces; target 30 fps.
+
+Run: python benchmarks/bench_face_view.py [--frames N] [--rounds R] [--editor]
 """
 
 from __future__ import annotations
@@ -56,7 +62,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=20, help="frames per round")
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--editor", action="store_true", help="the face demo in the editor under Xvfb instead")
     args = parser.parse_args()
+    if args.editor:
+        editor()
+        return
     from rtedit.decompose import MotionICA
     from rtedit.decompose.marker_takes import join_takes
     from rtedit.render.compose import FrameRenderer, View
@@ -104,6 +114,42 @@ def main() -> None:
     fps = 1.0 / results[("face view, live weights (GPU path)", "none")]
     print(f"face view (GPU path, no antialiasing): {fps:.0f} fps; target {TARGET_FPS:.0f}: "
           f"{'met' if fps >= TARGET_FPS else 'NOT met'}; load average now {os.getloadavg()[0]:.1f}")
+
+
+def editor() -> None:
+    """The face demo playing in the editor (tests/gui_scenarios_face.py's ``playing``), under Xvfb."""
+    import json
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+    repo = Path(__file__).resolve().parent.parent
+    env = dict(os.environ)
+    xvfb = None
+    if not env.get("DISPLAY"):
+        if shutil.which("Xvfb") is None:
+            sys.exit("--editor needs a display or Xvfb (apt-get install xvfb)")
+        xvfb = subprocess.Popen(["Xvfb", ":78", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(1.0)
+        env["DISPLAY"] = ":78"
+    try:
+        with tempfile.TemporaryDirectory() as work:
+            env["XDG_STATE_HOME"] = work  # a fresh layout
+            subprocess.run([sys.executable, str(repo / "tests" / "gui_scenarios.py"), "face.playing", work],
+                           env=env, check=True, capture_output=True, timeout=600)
+            r = json.loads((Path(work) / "face.playing.json").read_text())
+    finally:
+        if xvfb is not None:
+            xvfb.terminate()
+    if "exception" in r:
+        sys.exit(r["exception"])
+    print(f"the face demo in the editor, 1280x720, playing (load average {os.getloadavg()[0]:.1f}):")
+    print(f"  the interface alone (3-D views off): baseline  {r['fps_ui_alone']:6.1f} fps")
+    print(f"  A, B and the result, the Face panel, the grid   {r['fps']:6.1f} fps; target 30: "
+          f"{'met' if r['fps'] >= 30 else 'NOT met'}")
+    print(f"  the same with the grid's cells as faces         {r['fps_faces_grid']:6.1f} fps")
 
 
 if __name__ == "__main__":

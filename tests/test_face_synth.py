@@ -255,11 +255,11 @@ def test_demo_face_writes_five_takes_the_face_and_the_marker_map(tmp_path, capsy
     v = np.array([[float(x) for x in line.split()[1:]] for line in lines if line.startswith("v ")])
     f = np.array([[int(x) for x in line.split()[1:]] for line in lines if line.startswith("f ")])
     assert np.abs(v - face.vertices).max() < 1e-6 and np.array_equal(f - 1, face.quads)
-    # Existing files are kept without --force; --headless is the next issue's.
+    # Existing files are kept without --force; --headless renders a video (tests/test_render_face_cli.py), not a PNG.
     assert main(["demo", "face", "--out", str(out)]) == 1
     assert "file exists" in capsys.readouterr().err
     assert main(["demo", "face", "--out", str(out), "--force"]) == 0
     capsys.readouterr()
-    assert main(["demo", "face", "--headless"]) == 1
+    assert main(["demo", "face", "--headless", str(out / "demo.png")]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "not built yet" in err[0]
+    assert len(err) == 1 and "video" in err[0]

@@ -299,3 +299,24 @@ def test_golden_face_grid(gl, model, takes, update):
     size = (480, 270)
     views = face_grid(gl, model, size, take=1)
     compare("face_grid", _image(gl, views, size, _open_frame(takes) / views[0].tracks[0].fps), update)
+
+
+def test_a_face_drawn_twice_shares_one_mesh_with_its_own_heat_map(gl, model):
+    from rtedit.render.compose import View
+    from rtedit.render.face_layer import FaceModelTrack, read_back
+    from rtedit.render.face_views import face_camera
+    renderer = Renderer(gl)
+    track = FaceModelTrack(gl, model, take=1)
+    again = track.alias()
+    again.show_influence(0)
+    track.set_frame(33)
+    np.testing.assert_array_equal(read_back(renderer, again.layer)[0], read_back(renderer, track.layer)[0])
+    size = (120, 90)
+    cam = face_camera([track], size, None)
+    plain = _image(gl, [View([track], cam, (0, 0) + size, follow=False, ground=False)], size, 33 / track.fps)
+    heat = _image(gl, [View([again], cam, (0, 0) + size, follow=False, ground=False)], size, 33 / track.fps)
+    assert np.abs(plain.astype(int) - heat.astype(int)).max(axis=-1).mean() > 20  # the heat on the alias only
+    assert track.layer.heat is None
+    renderer.forget(again.layer)
+    renderer.forget(track.layer)
+    renderer.release()

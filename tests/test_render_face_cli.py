@@ -144,3 +144,23 @@ def test_bad_face_options_are_refused_in_one_line(takes, tmp_path, capsys):
         assert main(["render", *args, "-o", str(tmp_path / "bad.png")]) == 1
         err = capsys.readouterr().err.strip()
         assert said in err and len(err.splitlines()) == 1, err
+
+
+def test_the_headless_face_demo_renders_the_faces_side_by_side(tmp_path, gl_ctx):
+    import imageio.v3 as iio
+
+    from rtedit.app.session import Session
+    from rtedit.cli.app_commands import render_face_demo_video
+    from rtedit.edit.transfer import TransferSpec
+    from rtedit.synth.face import face_take
+    session = Session(autosave=False)
+    session.open_motions([face_take(e, duration=1.0).markers for e in ("neutral", "sad")], ["neutral", "sad"])
+    session.wait()
+    session.set_transfer(TransferSpec())
+    session.wait()
+    out = tmp_path / "demo.gif"
+    render_face_demo_video(session, str(out))
+    frames = iio.imread(out, index=None)
+    assert frames.shape[1:3] == (360, 640) and frames.shape[0] >= 20
+    thirds = [_skin(frames[10][:, i * 213:(i + 1) * 213].astype(int)) for i in range(3)]
+    assert min(thirds) > 0.05  # neutral, sad, and neutral with sad's emotion

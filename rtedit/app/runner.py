@@ -15,8 +15,8 @@ import time
 import numpy as np
 
 from rtedit.app import actions, chrome
-from rtedit.app.panels import (analysis, components, curves, edits, errors, file, main_view, timeline, transfer,
-                               weights)
+from rtedit.app.panels import (analysis, components, curves, edits, errors, face, file, main_view, timeline,
+                               transfer, weights)
 from rtedit.app.session import Session, state_folder
 from rtedit.app.ui_state import UiState
 from rtedit.errors import RteditError
@@ -29,6 +29,7 @@ PANELS = (  # (window label, dock space, panel)
     ("Edits", "RightBottom", edits.draw),
     ("File", "RightBottom", file.draw),
     ("Transfer", "RightBottom", transfer.draw),
+    ("Face", "RightBottom", face.draw),
     ("Errors###Errors", "BottomSpace", errors.draw),  # "###": the id stays when the badge changes the label
     ("Curves", "BottomSpace", curves.draw),
     ("Timeline", "BottomSpace", timeline.draw),
@@ -106,6 +107,10 @@ class EditorApp:
         ui.range = None
         suggested = s.suggested_components()
         ui.selected = suggested[0] if suggested else None
+        if ui.views is not None and ui.views.faces.active():  # faces: the Face panel in front
+            for w in self.windows():
+                if chrome.panel_name(w.label) == "Face":
+                    w.focus_window_at_next_frame = True
 
     def _animated_amount(self) -> float | None:
         """Lambda swept over the clip while *animate* is on: shown only, never written to the edit."""

@@ -41,7 +41,8 @@ class EditorScenes:
         self.processed_motion = None
         self.grid: list[View] = []
         self.groups = None  # the shown components (after merges) of the grid and the Edits panel
-        self.grid_key = None  # what the grid was built for: results, size, records
+        self.grid_key = None  # what the grid was built for: results, size, records, faces
+        self.faces_in_grid = False  # a marker model on a face rig: the grid's cells as faces
         self.main_camera = None  # the main view's framing (target, distance); the interface sets the angles
         self.framed_result = False  # whether the framing saw a result (its lane) too
         self._main_key = None
@@ -64,7 +65,7 @@ class EditorScenes:
             self.preview_key = key
         if s.results.processed is not self.processed_motion:
             self._rebuild_processed()
-        grid_key = (s.version, tuple(grid_size), s.state.records)
+        grid_key = (s.version, tuple(grid_size), s.state.records, self.faces_in_grid)
         if s.results.model is not None and grid_key != self.grid_key:
             self.grid_key = grid_key
             self._rebuild_grid(grid_size)
@@ -162,7 +163,25 @@ class EditorScenes:
         self.groups = edited.groups
         if model.data_.representation not in ("points", "markers"):
             return
+        if self.faces_in_grid and model.data_.representation == "markers":
+            self.grid = self._face_grid(model, edited, size)
+            if self.grid:
+                return
         self.grid = component_grid(self.ctx, model, size, sources=edited.sources, groups=edited.groups)
+
+    def _face_grid(self, model, edited, size) -> list:
+        """The component grid as faces (the base take's rows), when a face rig knows the markers."""
+        from rtedit.errors import RteditError
+        from rtedit.render.face_views import face_grid, rig_for
+        ref = model.data_.reference
+        try:
+            rig = rig_for(ref.names, ref.n_points)
+        except RteditError:
+            return []
+        if rig is None:
+            return []
+        a, b = model.data_.frame_ranges[0]
+        return face_grid(self.ctx, model, size, rig=rig, take=0, sources=edited.sources[a:b], groups=edited.groups)
 
     def _live_weights(self) -> None:
         s = self.session

@@ -146,6 +146,9 @@ class UiState:
     timeline_drag: str = ""                # what the mouse drag on the Timeline does: scrub, pan or overview
     curves_scrub: bool = False             # a left drag in the Curves plot is moving the playhead
     curves_cache: object = None            # the Curves panel's edited sources and decimated lines
+    face_heat: bool = True                 # the Face panel paints the selected component's influence
+    face_markers: bool = False             # the Face panel shows the markers on the face
+    face_grid: bool = False                # the Components panel draws a face model's components as faces
 
     def fps(self) -> float:
         t = self.fps_times

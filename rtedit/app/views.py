@@ -13,14 +13,16 @@ class ViewTargets:
 
     Attributes
     ----------
-    main, grid : FrameRenderer or None
-    main_size, grid_size : (int, int) or None
-        Pixel sizes the panels had on the previous frame.
+    main, grid, face : FrameRenderer or None
+    main_size, grid_size, face_size : (int, int) or None
+        Pixel sizes the panels had on the previous frame (the Face panel's
+        only while it is shown: it asks again each frame).
     main_views_drawn : list of View
         What the main view drew last (labels and tests read it).
     """
 
     def __init__(self, session: Session, ui: UiState):
+        from rtedit.app.face_scene import FaceScene
         from rtedit.app.scenes import EditorScenes
         from rtedit.render.context import attach_context
         from rtedit.render.renderer import Renderer
@@ -28,10 +30,13 @@ class ViewTargets:
         self.ctx = attach_context()
         self.renderer = Renderer(self.ctx)
         self.scenes = EditorScenes(self.ctx, session, self.renderer)
+        self.faces = FaceScene(self.ctx, session, self.renderer)
         self.main = None
         self.grid = None
+        self.face = None
         self.main_size = None
         self.grid_size = None
+        self.face_size = None
         self.main_views_drawn: list = []
 
     def _target(self, attr: str, size):
@@ -54,10 +59,21 @@ class ViewTargets:
         the panels of the previous frame, so a change still shows on the next frame.
         """
         s, ui = self.session, self.ui
+        faces = self.faces.active()
+        self.scenes.faces_in_grid = faces and ui.face_grid
+        if faces:
+            from rtedit.app.actions import selected_members
+            self.faces.update(selected_members(s, ui) if ui.face_heat else ())
+            # Every face's compute passes before any view draws: a dispatch after draws makes a software
+            # rasteriser finish them first. The views' own passes then find nothing moved and skip.
+            self.faces.prepare(self.renderer, time)
         if self.main_size is not None:
             fr = self._target("main", self.main_size)
             self.scenes.update(fr.size, self.grid.size if self.grid else (640, 360))
-            views = self.scenes.main_views(fr.size, self._main_camera(fr.size), ui.camera.follow)
+            if faces:
+                views = self.faces.side_by_side(fr.size, ui.camera)
+            else:
+                views = self.scenes.main_views(fr.size, self._main_camera(fr.size), ui.camera.follow)
             if views:
                 fr.draw(views, time)
                 fr.target.resolve()
@@ -72,6 +88,14 @@ class ViewTargets:
             if self.scenes.grid:
                 fr.draw(self.scenes.grid, time)
                 fr.target.resolve()
+        if self.face_size is not None and faces:
+            fr = self._target("face", self.face_size)
+            views = self.faces.heat_views(fr.size, ui.face_markers, ui.camera)
+            if views:
+                fr.draw(views, time)
+                fr.target.resolve()
+                self._probe_face(fr)
+        self.face_size = None  # drawn again when the Face panel, shown, asks for it
         self.restore_gl()
 
     def _main_camera(self, size):
@@ -101,6 +125,14 @@ class ViewTargets:
         from imgui_bundle import imgui
         imgui.image(imgui.ImTextureRef(fr.target.texture.glo), imgui.ImVec2(*fr.size),
                     imgui.ImVec2(0, 1), imgui.ImVec2(1, 0))
+
+    def _probe_face(self, fr) -> None:
+        """The Face panel's pixels, read on the GL thread for GUI tests."""
+        if self.ui.probe.get("enabled"):
+            fr.target.resolved.use()
+            img = np.frombuffer(fr.target.resolved.read(components=3, alignment=1), np.uint8)
+            self.ui.probe["face_pixels"] = img.reshape(fr.size[1], fr.size[0], 3)[::-1].copy()
+            self.ui.probe["face_frame"] = self.ui.frames
 
     def _probe_main(self, fr, views, time: float) -> None:
         """GL-thread read-backs for GUI tests (the test thread cannot make GL calls)."""

@@ -16,8 +16,8 @@ def has_display() -> bool:
 
 def add_demo(sub) -> None:
     p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing; "
-                                    "demo face --out DIR writes the built-in face takes, demo explosion --out DIR "
-                                    "the built-in explosion")
+                                    "demo face opens it on the built-in neutral and sad face takes (--out DIR "
+                                    "writes them), demo explosion --out DIR writes the built-in explosion")
     p.add_argument("what", nargs="?", choices=["face", "explosion"], default=None,
                    help="face: the synthetic face takes (one sentence in five emotions) instead of the gaits; "
                         "explosion: the simulated explosion's particles (NPZ and a PLY sequence)")
@@ -64,14 +64,19 @@ def run_demo(args) -> int:
         from rtedit.cli.commands import run_demo_explosion_files
         return run_demo_explosion_files(args)
     if args.what == "face":
-        if args.headless is not None:
-            raise RteditError("rtedit demo face --headless: drawing the face is not built yet; "
-                              "rtedit demo face --out DIR writes the takes as C3D files")
-        if args.out is None:
-            raise RteditError("rtedit demo face needs --out DIR (it writes the takes as C3D files; "
-                              "the face editor is not built yet)")
-        from rtedit.cli.commands import run_demo_face_files
-        return run_demo_face_files(args)
+        if args.out is not None:
+            from rtedit.cli.commands import run_demo_face_files
+            return run_demo_face_files(args)
+        if args.headless is None and has_display():
+            from rtedit.app.runner import run
+            run(demo_face_session(args.seed))
+            return 0
+        out = args.headless or "rtedit-demo-face.mp4"
+        _check_video(out, args.force)
+        if args.headless is None:
+            print(f"rtedit: no display: rendering the face demo to {out} instead", file=sys.stderr)
+        render_face_demo_video(demo_face_session(args.seed), out, force=args.force)
+        return 0
     if args.out is not None:
         from rtedit.cli.commands import run_demo_files
         return run_demo_files(args)
@@ -84,6 +89,58 @@ def run_demo(args) -> int:
         print(f"rtedit: no display: rendering the demo to {out} instead", file=sys.stderr)
     render_demo_video(demo_session(args.seed, args.cycles), out, force=args.force)
     return 0
+
+
+def demo_face_session(seed: int = 0):
+    """A session on the built-in neutral and sad takes, joined and decomposed, sad's emotion transferred onto neutral."""
+    from rtedit.app.session import Session
+    from rtedit.edit.transfer import TransferSpec
+    from rtedit.synth.face import face_take
+    session = Session()
+    session.open_motions([face_take(e, seed=seed).markers for e in ("neutral", "sad")], ["neutral", "sad"])
+    session.wait()
+    session.apply(session.state.with_settings(transfer=TransferSpec()), record_undo=False)
+    session.set_baseline()
+    session.wait()
+    return session
+
+
+def _check_video(path: str, force: bool) -> None:
+    """Refuse, before any work, an output the headless demo cannot write."""
+    from rtedit.io.safe_write import check_output
+    from rtedit.render import encode
+    if encode.output_format(path) == "png":
+        raise RteditError(f"{path}: the headless demo writes a video (.mp4 or .gif)")
+    check_output(path, force=force)
+
+
+def render_face_demo_video(session, path: str, *, force: bool = False) -> None:
+    """The face demo (neutral, sad, neutral with sad's emotion) as faces side by side, to a video, headless."""
+    from rtedit.render import encode
+    from rtedit.render.compose import FrameRenderer
+    from rtedit.render.context import headless_context
+    from rtedit.render.face_layer import FaceMarkerTrack, FaceModelTrack
+    from rtedit.render.face_views import faces_side_by_side, on_rig, rig_for
+    kind = encode.output_format(path)
+    _check_video(path, force)
+    ctx = headless_context()
+    size = encode.DEFAULT_SIZE[kind]
+    model = session.results.model
+    rig = rig_for(model.data_.reference.names, model.data_.reference.n_points)
+    tracks = [FaceModelTrack(ctx, model, rig, take=i) for i in range(2)]
+    titles = ["A: neutral", "B: sad"]
+    if session.results.processed is not None:
+        tracks.append(FaceMarkerTrack(ctx, on_rig(session.results.processed, rig)[0], rig))
+        titles.append("A with the emotion of B")
+    views = faces_side_by_side(ctx, tracks, size, titles=titles)
+    fps = encode.DEFAULT_FPS[kind]
+    count = encode.frame_count((tracks[0].n_frames - 1) / tracks[0].fps, fps)
+    fr = FrameRenderer(ctx, size, antialias="msaa")
+    try:
+        encode.write_video((fr.image(views, i / fps) for i in range(count)), count, path, fps, force=force)
+    finally:
+        fr.release()
+    session.close()
 
 
 def render_demo_video(session, path: str, *, force: bool = False) -> None:

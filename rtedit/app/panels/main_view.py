@@ -134,13 +134,16 @@ def _keys(ui: UiState, drawn) -> None:
 
 
 def _labels(views, origin) -> None:
-    """Character labels over the main view, at the projected top of each character."""
+    """Character labels over the main view, at the projected top of each character (in each view's cell:
+    faces stand side by side in cells of their own)."""
     from imgui_bundle import imgui
 
     from rtedit.render.compose import label_places
     draw_list = imgui.get_window_draw_list()
-    tracks = [tr for tr in views[0].tracks if tr.layer.label]
-    widths = [imgui.calc_text_size(tr.layer.label).x for tr in tracks]
-    for tr, (x, y) in zip(tracks, label_places(views[0], tracks, widths, imgui.get_text_line_height() + 2)):
-        draw_list.add_text(imgui.ImVec2(origin.x + x, origin.y + y), 0xFFEEEEEE, tr.layer.label)
+    for view in views:
+        vx, vy = view.viewport[:2]
+        tracks = [tr for tr in view.tracks if tr.layer.label]
+        widths = [imgui.calc_text_size(tr.layer.label).x for tr in tracks]
+        for tr, (x, y) in zip(tracks, label_places(view, tracks, widths, imgui.get_text_line_height() + 2)):
+            draw_list.add_text(imgui.ImVec2(origin.x + vx + x, origin.y + vy + y), 0xFFEEEEEE, tr.layer.label)
 

@@ -1,0 +1,106 @@
+"""GUI scenarios of the face demo (issue 15): ``rtedit demo face``'s session in the real editor.
+
+Run through gui_scenarios.py as ``face.NAME``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from gui_scenarios import show
+
+SIZES = {"weight": (1280, 720), "playing": (1280, 720)}
+
+
+def make_session(name, workdir):
+    from rtedit.cli.app_commands import demo_face_session
+    return demo_face_session()
+
+
+def _screenshot(ctx, app) -> np.ndarray:
+    app.probe.pop("screen", None)
+    app.probe["want_screen"] = True
+    for _ in range(30):
+        ctx.yield_(1)
+        if "screen" in app.probe:
+            break
+    app.probe["want_screen"] = False
+    return app.probe["screen"].copy()
+
+
+def _save_screen(ctx, app, name: str) -> None:
+    """The window as a PNG in the scenario's folder, to look at."""
+    import gui_scenarios
+    from PIL import Image
+    Image.fromarray(_screenshot(ctx, app)).save(gui_scenarios.WORKDIR / name)
+
+
+def _wait_drawn(ctx, app, key: str, seconds: float = 40.0) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        ctx.yield_(1)
+        if key in app.probe and not app.session.working:
+            return
+    raise AssertionError(f"nothing drawn into {key} in {seconds:.0f} s (errors: {app.session.errors[-1:]})")
+
+
+def scenario_weight(ctx, app, out):
+    s = app.session
+    app.ui.playback.playing = False
+    app.ui.playback.time = 1.2
+    _wait_drawn(ctx, app, "main_pixels")
+    _wait_drawn(ctx, app, "face_pixels")
+    ctx.yield_(3)
+    out["faces"] = app.views.faces.active()
+    out["sides"] = len(app.views.main_views_drawn)
+    out["selected"] = app.ui.selected
+    out["suggested"] = list(s.suggested_components())
+    out["face_panel_in_front"] = "face_pixels" in app.probe and app.probe["face_frame"] >= app.ui.frames - 2
+    before_main, before_face = app.probe["main_pixels"].copy(), app.probe["face_pixels"].copy()
+    style = s.suggested_components()[0]
+    show(ctx, "Weights")
+    ctx.item_input_value(f"**/scale {style + 1}", 0.0)
+    frame_set = app.ui.frames
+    ctx.yield_(1)  # the next frame draws with the new weight
+    out["weight_after"] = s.state.weights[style]
+    out["frames_after"] = app.ui.frames - frame_set
+    after_main = app.probe["main_pixels"]
+    changed = np.abs(after_main.astype(int) - before_main.astype(int)).max(axis=-1) > 20
+    out["main_changed_share"] = float(changed.mean())
+    show(ctx, "Face")
+    ctx.yield_(3)
+    after_face = app.probe["face_pixels"]
+    out["face_changed_share"] = float((np.abs(after_face.astype(int) - before_face.astype(int)).max(axis=-1)
+                                       > 20).mean()) if after_face.shape == before_face.shape else None
+    # The heat of the selected component is on the Face panel's face: its colours are not the skin's.
+    r, _, b = (after_face[..., i].astype(int) for i in range(3))
+    out["heat_share"] = float(((b > r) & (b > 60)).mean())
+    _save_screen(ctx, app, "face_demo.png")
+
+
+def scenario_playing(ctx, app, out):
+    """Frames per second at 1280x720 with the face demo playing (benchmarks/bench_face_view.py --editor):
+    A, B and the result in the main view, the Face panel's heat map, the grid of point-cloud components;
+    then with the grid's cells as faces; then the interface alone (no 3-D views)."""
+    app.ui.playback.playing = True
+    _wait_drawn(ctx, app, "main_pixels")
+    _wait_drawn(ctx, app, "face_pixels")
+    ctx.yield_(20)
+    t0, f0 = time.perf_counter(), app.frames
+    ctx.yield_(90)
+    out["fps"] = (app.frames - f0) / (time.perf_counter() - t0)
+    app.ui.face_grid = True
+    show(ctx, "Components")
+    ctx.yield_(20)
+    t0, f0 = time.perf_counter(), app.frames
+    ctx.yield_(60)
+    out["fps_faces_grid"] = (app.frames - f0) / (time.perf_counter() - t0)
+    app.ui.draw_views = False
+    ctx.yield_(10)
+    t0, f0 = time.perf_counter(), app.frames
+    ctx.yield_(90)
+    out["fps_ui_alone"] = (app.frames - f0) / (time.perf_counter() - t0)
+    app.ui.draw_views = True
+    ctx.yield_(5)
+    _save_screen(ctx, app, "face_demo_grid.png")
