@@ -30,10 +30,11 @@ def _screenshot(ctx, app) -> np.ndarray:
 
 
 def _save_screen(ctx, app, name: str) -> None:
-    """The window as a PNG in the scenario's folder, to look at."""
-    import gui_scenarios
+    """The window as a PNG in the scenario's folder, to look at (gui_scenarios.py runs as ``__main__``)."""
+    import sys
+
     from PIL import Image
-    Image.fromarray(_screenshot(ctx, app)).save(gui_scenarios.WORKDIR / name)
+    Image.fromarray(_screenshot(ctx, app)).save(sys.modules["__main__"].WORKDIR / name)
 
 
 def _wait_drawn(ctx, app, key: str, seconds: float = 40.0) -> None:
