@@ -117,7 +117,6 @@ def _check_video(path: str, force: bool) -> None:
 def render_face_demo_video(session, path: str, *, force: bool = False) -> None:
     """The face demo (neutral, sad, neutral with sad's emotion) as faces side by side, to a video, headless."""
     from rtedit.render import encode
-    from rtedit.render.compose import FrameRenderer
     from rtedit.render.context import headless_context
     from rtedit.render.face_layer import FaceMarkerTrack, FaceModelTrack
     from rtedit.render.face_views import faces_side_by_side, on_rig, rig_for
@@ -133,13 +132,7 @@ def render_face_demo_video(session, path: str, *, force: bool = False) -> None:
         tracks.append(FaceMarkerTrack(ctx, on_rig(session.results.processed, rig)[0], rig))
         titles.append("A with the emotion of B")
     views = faces_side_by_side(ctx, tracks, size, titles=titles)
-    fps = encode.DEFAULT_FPS[kind]
-    count = encode.frame_count((tracks[0].n_frames - 1) / tracks[0].fps, fps)
-    fr = FrameRenderer(ctx, size, antialias="msaa")
-    try:
-        encode.write_video((fr.image(views, i / fps) for i in range(count)), count, path, fps, force=force)
-    finally:
-        fr.release()
+    _write_demo_video(ctx, views, size, kind, (tracks[0].n_frames - 1) / tracks[0].fps, path, force)
     session.close()
 
 
@@ -147,7 +140,6 @@ def render_demo_video(session, path: str, *, force: bool = False) -> None:
     """The demo's three characters (walk, sneak, sneaky walk) to a video, headless."""
     from rtedit.io.safe_write import check_output
     from rtedit.render import encode
-    from rtedit.render.compose import FrameRenderer
     from rtedit.render.context import headless_context
     from rtedit.render.views import motions_view
     kind = encode.output_format(path)
@@ -158,15 +150,21 @@ def render_demo_video(session, path: str, *, force: bool = False) -> None:
     size = encode.DEFAULT_SIZE[kind]
     items = session.motions[:2] + [session.results.processed]
     views = motions_view(ctx, items, size, labels=["A: walk", "B: sneak", "A with the style of B"])
+    _write_demo_video(ctx, views, size, kind, items[0].duration, path, force)
+    session.close()
+
+
+def _write_demo_video(ctx, views, size, kind: str, duration: float, path: str, force: bool) -> None:
+    """Draw ``duration`` seconds of the views at the format's frame rate into the video at ``path``."""
+    from rtedit.render import encode
+    from rtedit.render.compose import FrameRenderer
     fps = encode.DEFAULT_FPS[kind]
-    duration = items[0].duration
     count = encode.frame_count(duration, fps)
     fr = FrameRenderer(ctx, size, antialias="msaa")
     try:
         encode.write_video((fr.image(views, i / fps) for i in range(count)), count, path, fps, force=force)
     finally:
         fr.release()
-    session.close()
 
 
 def add_view(sub) -> None:

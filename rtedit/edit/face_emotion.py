@@ -41,8 +41,8 @@ import numpy as np
 from rtedit.decompose.ica import MotionICA
 from rtedit.decompose.style_scores import auto_components, style_scores
 from rtedit.edit.align import DERIVED_DOFS, sample_rows, warp
-from rtedit.edit.operations import EditError, Translate, window
-from rtedit.edit.transfer import TransferSpec, pick_components
+from rtedit.edit.operations import EditError, Translate
+from rtedit.edit.transfer import TransferSpec, amount_window, pick_components
 from rtedit.face.head_motion import STABLE_REGION
 from rtedit.face.regions import JAW, mouth_signal
 from rtedit.motion.dtw import band as dtw_band
@@ -255,14 +255,7 @@ def transfer_emotion(model: MotionICA, spec: TransferSpec = TransferSpec(), edit
         style_part, warp_map, offset, style_x = ub[:, comps], a_at_b, other.start, xb
         head = None if base.head is None else _sample_head(base.head, a_at_b)
     n = ua.shape[0]
-    frames = None
-    if spec.frames is not None:
-        frames = (spec.frames[0] - offset, spec.frames[1] - offset)
-        if not 0 <= frames[0] < frames[1] <= n:
-            raise EditError(f"frame range {spec.frames[0]}:{spec.frames[1]} is outside the "
-                            f"{'base' if spec.timing == 'base' else 'style'} take's frames {offset}:{offset + n} "
-                            "as decomposed")
-    w = spec.amount * window(n, frames, int(round(spec.fade * fd.fps)))
+    w = amount_window(spec, n, offset, int(round(spec.fade * fd.fps)), "take")
     u_new = ua.copy()
     u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])
     x_new = model.inverse_transform(u_new) if pure else xa + (u_new - ua) @ model.mixing_.T

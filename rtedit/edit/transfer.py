@@ -166,6 +166,23 @@ class Transferred:
     warp: np.ndarray
 
 
+def amount_window(spec: TransferSpec, n: int, offset: int, fade: int, what: str) -> np.ndarray:
+    """lambda over the frames the transfer holds in, cross-faded at the range's ends, shape (n,).
+
+    ``spec.frames`` counts the frames of the clip whose timing is kept, which
+    start at row ``offset`` of the joined data; a range outside them is an
+    :class:`EditError` naming the ``what`` (motion, take) and its rows.
+    """
+    frames = None
+    if spec.frames is not None:
+        frames = (spec.frames[0] - offset, spec.frames[1] - offset)
+        if not 0 <= frames[0] < frames[1] <= n:
+            raise EditError(f"frame range {spec.frames[0]}:{spec.frames[1]} is outside the "
+                            f"{'base' if spec.timing == 'base' else 'style'} {what}'s frames "
+                            f"{offset}:{offset + n} as decomposed")
+    return spec.amount * window(n, frames, fade)
+
+
 def transferred(model: MotionICA, spec: TransferSpec, edited=None, *, pure: bool = False) -> Transferred:
     """Split, align and replace (6.8) on a fitted joined model; no post-processing.
 
@@ -198,14 +215,7 @@ def transferred(model: MotionICA, spec: TransferSpec, edited=None, *, pure: bool
         ua, xa = sample_rows(ua, a_at_b), sample_rows(xa, a_at_b)
         style_part, offset, warp_map = ub[:, comps], clip_b.start, a_at_b
     n = ua.shape[0]
-    frames = None
-    if spec.frames is not None:
-        frames = (spec.frames[0] - offset, spec.frames[1] - offset)
-        if not 0 <= frames[0] < frames[1] <= n:
-            raise EditError(f"frame range {spec.frames[0]}:{spec.frames[1]} is outside the "
-                            f"{'base' if spec.timing == 'base' else 'style'} motion's frames "
-                            f"{offset}:{offset + n} as decomposed")
-    w = spec.amount * window(n, frames, fade)
+    w = amount_window(spec, n, offset, fade, "motion")
     u_new = ua.copy()
     u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])
     x_new = model.inverse_transform(u_new) if pure else xa + (u_new - ua) @ mix.T
