@@ -15,11 +15,8 @@ Usage: python benchmarks/style_ground_truth.py [--data DIR] [--styles S,S,...] [
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -55,19 +52,10 @@ def joined(base_path: Path, style_path: Path):
 
 
 def neutral(base_path: Path, style_path: Path, neutral_path: Path):
-    """``rtedit transfer BASE STYLE --style-neutral NEUTRAL``, or None while the option does not exist."""
-    from rtedit.cli import main
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "result.bvh"
-        err = io.StringIO()
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-            code = main(["transfer", str(base_path), str(style_path), "--style-neutral", str(neutral_path),
-                         "--loop", str(LOOPS), "-o", str(out)])
-        if code == 2 and "style-neutral" in err.getvalue():
-            return None
-        if code != 0:
-            raise RuntimeError(err.getvalue().strip())
-        return load(out)
+    """``rtedit transfer BASE STYLE --style-neutral NEUTRAL``: the style learned from the neutral and the style."""
+    out = pipeline.run([str(base_path), str(style_path), str(neutral_path)],
+                       Settings(prepare=Preparation(loops=(LOOPS, 1, 1)), transfer=TransferSpec(neutral=True)))
+    return out.result
 
 
 def phase_offset(base, walk_style, walk_neutral, n_components=None):

@@ -36,6 +36,18 @@ def wait_processed(ctx, app, seconds: float = 40.0) -> None:
                          f"errors: {app.session.errors[-1:]})")
 
 
+def screenshot(ctx, app) -> np.ndarray:
+    """The window's pixels (rows from the top), read back on the GL thread."""
+    app.probe.pop("screen", None)
+    app.probe["want_screen"] = True
+    for _ in range(30):
+        ctx.yield_(1)
+        if "screen" in app.probe:
+            break
+    app.probe["want_screen"] = False
+    return app.probe["screen"].copy()
+
+
 def show(ctx, window: str) -> None:
     """Bring a docked panel's tab to the front (widgets in hidden tabs cannot be driven)."""
     dock = next(w for w in hello_imgui.get_runner_params().docking_params.dockable_windows

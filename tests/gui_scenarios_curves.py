@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from gui_scenarios import settle, show, wait_processed
+from gui_scenarios import screenshot, settle, show, wait_processed
 
 from rtedit.app.session import Session
 from rtedit.cli.app_commands import demo_session
@@ -28,18 +28,6 @@ def make_session(name, workdir):
     session.open_motions([generate("walk", cycles=LONG_CYCLES), generate("sneak")], ["walk", "sneak"])
     session.wait(120)
     return session
-
-
-def screenshot(ctx, app) -> np.ndarray:
-    """The window's pixels (rows from the top), read back on the GL thread."""
-    app.probe.pop("screen", None)
-    app.probe["want_screen"] = True
-    for _ in range(30):
-        ctx.yield_(1)
-        if "screen" in app.probe:
-            break
-    app.probe["want_screen"] = False
-    return app.probe["screen"].copy()
 
 
 def park_mouse(ctx) -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from gui_scenarios import show
+from gui_scenarios import screenshot, show
 
 SIZES = {"weight": (1280, 720), "playing": (1280, 720)}
 
@@ -18,23 +18,12 @@ def make_session(name, workdir):
     return demo_face_session()
 
 
-def _screenshot(ctx, app) -> np.ndarray:
-    app.probe.pop("screen", None)
-    app.probe["want_screen"] = True
-    for _ in range(30):
-        ctx.yield_(1)
-        if "screen" in app.probe:
-            break
-    app.probe["want_screen"] = False
-    return app.probe["screen"].copy()
-
-
 def _save_screen(ctx, app, name: str) -> None:
     """The window as a PNG in the scenario's folder, to look at (gui_scenarios.py runs as ``__main__``)."""
     import sys
 
     from PIL import Image
-    Image.fromarray(_screenshot(ctx, app)).save(sys.modules["__main__"].WORKDIR / name)
+    Image.fromarray(screenshot(ctx, app)).save(sys.modules["__main__"].WORKDIR / name)
 
 
 def _wait_drawn(ctx, app, key: str, seconds: float = 40.0) -> None:

@@ -3,8 +3,6 @@ Bandai-Namco set, where the normal run given a walk's style is compared with the
 
 from __future__ import annotations
 
-import contextlib
-import io
 
 import numpy as np
 import pytest
@@ -121,25 +119,6 @@ def test_a_result_equal_to_the_base_keeps_everything_and_a_moved_one_does_not(wa
 # The Bandai-Namco set -----------------------------------------------------------------------------
 
 
-def _neutral_way(base_path, style_path, neutral_path):
-    """``rtedit transfer BASE STYLE --style-neutral NEUTRAL``, or None while the option does not exist."""
-    import tempfile
-    from pathlib import Path
-
-    from rtedit.cli import main
-    from rtedit.io import load
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "result.bvh"
-        err = io.StringIO()
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-            code = main(["transfer", str(base_path), str(style_path), "--style-neutral", str(neutral_path),
-                         "--loop", str(LOOPS), "-o", str(out)])
-        if code == 2 and "style-neutral" in err.getvalue():
-            return None
-        assert code == 0, err.getvalue()
-        return load(out)
-
-
 @pytest.fixture(scope="module")
 def bandai(mocap):
     """Every named style evaluated both ways (the transfers made once for the module)."""
@@ -156,12 +135,13 @@ def bandai(mocap):
     base_path, neutral_path = path("run", "normal"), path("walk", "normal")
     base, walk_neutral = tile(load(base_path), LOOPS), load(neutral_path)
     settings = Settings(prepare=Preparation(loops=(LOOPS, 1)), transfer=TransferSpec())
+    learned = Settings(prepare=Preparation(loops=(LOOPS, 1, 1)), transfer=TransferSpec(neutral=True))
     phase = st.gait_phase(base)
     out = {}
     for s in NAMED:
         walk_style, truth = load(path("walk", s)), load(path("run", s))
         results = {"joined": pipeline.run([str(base_path), str(path("walk", s))], settings).result,
-                   "neutral": _neutral_way(base_path, path("walk", s), neutral_path)}
+                   "neutral": pipeline.run([str(base_path), str(path("walk", s)), str(neutral_path)], learned).result}
         offsets = st.offsets_at(st.phase_offsets(walk_style, walk_neutral), phase)
         results["phase offset"] = finish(st.offset_positions(base, offsets), base, PostOptions()).motion
         out[s] = {"clips": (base, truth, walk_style, walk_neutral),
@@ -230,9 +210,8 @@ def test_acceptance_share_against_the_baseline(bandai):
     comparable, differ_in_kind = _comparable(bandai)
     assert set(differ_in_kind) <= {"sad", "happy"} and len(comparable) >= 4, differ_in_kind
     low = {s: round(shares[s], 2) for s in comparable if shares[s] < 0.1}
-    pending = "" if bandai["old"]["eval"]["ways"]["neutral"] is not None else " (no --style-neutral way yet)"
     assert mean >= 0.8 * baseline and not low, (
-        f"not reached{pending}: the better way ({best}) moves the posture a mean share of {mean:.3f} of the way "
+        f"not reached: the better way ({best}) moves the posture a mean share of {mean:.3f} of the way "
         f"to the truth over {', '.join(NAMED)}, against 0.8 x the constant-offset baseline's {baseline:.3f} = "
         f"{0.8 * baseline:.3f}; below 0.1 among {comparable}: {low}. Per style: {_table(bandai)}")
 
