@@ -42,7 +42,7 @@ from rtedit.decompose.ica import MotionICA
 from rtedit.decompose.style_scores import auto_components, style_scores
 from rtedit.edit.align import DERIVED_DOFS, sample_rows, warp
 from rtedit.edit.operations import EditError, Translate
-from rtedit.edit.transfer import TransferSpec, amount_window, pick_components
+from rtedit.edit.transfer import TransferSpec, amount_window, pick_components, summary_of
 from rtedit.face.head_motion import STABLE_REGION
 from rtedit.face.regions import JAW, mouth_signal
 from rtedit.motion.dtw import band as dtw_band
@@ -197,10 +197,7 @@ class EmotionTransfer:
 
     def summary(self) -> dict:
         """JSON-ready figures (components 1-based, as the CLI prints them)."""
-        return {"components": [c + 1 for c in self.components],
-                "style_scores": [float(s) for s in self.scores],
-                "explained_variance": [float(v) for v in self.model.explained_variance_],
-                "converged": self.model.converged_, "n_iter": self.model.n_iter_, **self.figures}
+        return {**summary_of(self.model, self.components, self.scores), **self.figures}
 
 
 def _sample_head(head, frames: np.ndarray):

@@ -36,7 +36,7 @@ from rtedit.decompose.ica import MotionICA
 from rtedit.decompose.particles import ParticleData
 from rtedit.decompose.style_scores import style_scores
 from rtedit.edit.operations import EditError, window
-from rtedit.edit.transfer import TransferSpec, pick_components
+from rtedit.edit.transfer import TransferSpec, pick_components, summary_of
 from rtedit.motion.point_motion import PointMotion
 
 
@@ -128,11 +128,8 @@ class ParticleTransfer:
     figures: dict
 
     def summary(self) -> dict:
-        return {"components": [c + 1 for c in self.components],
-                "difference_shares": [float(s) for s in self.scores],
-                "style_scores": [float(s) for s in self.style_scores],
-                "explained_variance": [float(v) for v in self.model.explained_variance_],
-                "converged": self.model.converged_, "n_iter": self.model.n_iter_, **self.figures}
+        return {**summary_of(self.model, self.components, self.style_scores),
+                "difference_shares": [float(s) for s in self.scores], **self.figures}
 
 
 def _plume(motion: PointMotion) -> dict:

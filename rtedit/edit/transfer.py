@@ -105,11 +105,15 @@ class TransferResult:
 
     def summary(self) -> dict:
         """JSON-ready figures (components 1-based, as the CLI prints them)."""
-        return {"components": [c + 1 for c in self.components],
-                "style_scores": [float(s) for s in self.scores],
-                "explained_variance": [float(v) for v in self.model.explained_variance_],
-                "converged": self.model.converged_, "n_iter": self.model.n_iter_,
-                **self.finished.report, **self.figures}
+        return {**summary_of(self.model, self.components, self.scores), **self.finished.report, **self.figures}
+
+
+def summary_of(model: MotionICA, components, style_scores) -> dict:
+    """The JSON-ready head of every transfer's report: components (1-based), style scores, the model's fit."""
+    return {"components": [c + 1 for c in components],
+            "style_scores": [float(s) for s in style_scores],
+            "explained_variance": [float(v) for v in model.explained_variance_],
+            "converged": model.converged_, "n_iter": model.n_iter_}
 
 
 def pick_components(components, scores: np.ndarray) -> tuple:
