@@ -1,27 +1,10 @@
-"""Unit meshes for instancing (a cylinder, a quad) and mesh topology for the shaders."""
+"""Unit meshes for instancing (the cylinder from :mod:`rtedit.motion.capsule_mesh`, a quad) and mesh topology for the shaders."""
 
 from __future__ import annotations
 
 import numpy as np
 
-
-def cylinder(segments: int = 16) -> tuple[np.ndarray, np.ndarray]:
-    """A unit open cylinder along +Y (radius 1, y in [0, 1]) as triangles.
-
-    Returns
-    -------
-    positions, normals : ndarray of shape (6 * segments, 3)
-    """
-    a = np.linspace(0, 2 * np.pi, segments + 1)
-    ring = np.stack([np.cos(a), np.zeros_like(a), np.sin(a)], -1)
-    tris_p, tris_n = [], []
-    for i in range(segments):
-        p00, p01 = ring[i], ring[i + 1]
-        p10, p11 = ring[i] + [0, 1, 0], ring[i + 1] + [0, 1, 0]
-        n0, n1 = ring[i], ring[i + 1]
-        tris_p += [p00, p10, p11, p00, p11, p01]
-        tris_n += [n0, n0, n1, n0, n1, n1]
-    return np.array(tris_p, dtype="f4"), np.array(tris_n, dtype="f4")
+from rtedit.motion.capsule_mesh import cylinder  # noqa: F401 (the renderer's bone instance)
 
 
 def ground_marker(segments: int = 32, ring: float = 0.62, dot: float = 0.3) -> tuple[np.ndarray, np.ndarray]:

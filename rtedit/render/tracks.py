@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rtedit.motion.capsule_mesh import ground_root, joint_sides, skeleton_topology  # noqa: F401 (re-exported)
 from rtedit.motion.kinematics import body_path, height, point_joints, positions
-from rtedit.motion.roles import SIDES, name_key, roles_of
 from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
 
 
@@ -35,99 +35,6 @@ def _lerp_rows(x: np.ndarray, t: float) -> np.ndarray:
     if a == 0.0:
         return x[i]
     return x[i] * (1 - a) + x[j] * a
-
-
-def ground_root(skeleton) -> int | None:
-    """The skeleton's root when it lies above the pelvis (a game rig's ``joint_Root``), else ``None``.
-
-    It is not part of the body: it is drawn as a small marker on the ground
-    (:attr:`~rtedit.render.layers.SkeletonLayer.ground_root`), never as a
-    bone, and no capsule size, camera framing or body height counts it.
-    """
-    pelvis = roles_of(skeleton).get("pelvis") or 0
-    return 0 if pelvis != 0 and not skeleton.end_sites[0] else None
-
-
-def skeleton_topology(skeleton):
-    """Drawn joints (End Sites and a ground root above the pelvis left out), their parents and sides, and the head.
-
-    A game rig's static ``joint_Root`` is not part of the body: drawn, it would
-    be a bone from the origin to the hips, and it would size every capsule
-    (it is drawn as a marker on the ground instead, see :func:`ground_root`).
-
-    Returns
-    -------
-    joints : ndarray of int
-        Skeleton indices of the drawn joints.
-    parents : ndarray of int
-        Parent of each drawn joint, in drawn numbering.
-    sides : ndarray of int
-        +1 left, -1 right, 0 centre (:func:`joint_sides`).
-    head : int or None
-    """
-    roles = roles_of(skeleton)
-    joints = point_joints(skeleton)
-    index = {int(j): k for k, j in enumerate(joints)}
-    parents = []
-    for j in joints:
-        p = skeleton.parents[j]
-        while p >= 0 and int(p) not in index:
-            p = skeleton.parents[p]
-        parents.append(index.get(int(p), -1))
-    head = roles.get("head")
-    return joints, np.array(parents), joint_sides(skeleton)[joints], index.get(head) if head is not None else None
-
-
-def joint_sides(skeleton) -> np.ndarray:
-    """The side of every joint: +1 left, -1 right, 0 centre, shape (n_joints,).
-
-    A joint is on the side of the role chain it belongs to
-    (:func:`~rtedit.motion.roles.roles_of`), whatever the rig calls it:
-
-    - at or below a side's role joint (``left_hip``, ``left_clavicle``,
-      ``left_wrist``...), the side of the nearest such role above it
-      (fingers, toes, twist joints);
-    - the pelvis, the spine, neck and head and every joint above them: centre;
-    - otherwise, above role joints of one side only (CMU's ``LHipJoint``
-      between the pelvis and ``LeftUpLeg``): that side; of both: centre.
-
-    Only a joint no role speaks for (an eye on the head; every joint when
-    the skeleton has no roles) takes its side from its name
-    (:func:`~rtedit.motion.roles.name_key`).
-    """
-    roles = roles_of(skeleton)
-    parents = skeleton.parents
-    n = skeleton.n_joints
-    mark = np.zeros(n, dtype=int)
-    centre = np.zeros(n, dtype=bool)
-    for role, j in roles.joints.items():
-        side = role.split("_", 1)[0]
-        if side in SIDES:
-            mark[j] = 1 if side == "left" else -1
-        else:
-            centre[j] = True
-    nearest = mark.copy()  # the side of the nearest side role at or above (parents come first)
-    for j in range(n):
-        if not nearest[j] and parents[j] >= 0:
-            nearest[j] = nearest[parents[j]]
-    under = np.zeros(n, dtype=int)  # bit 1: a left role at or below, bit 2: a right one
-    for j in range(n - 1, -1, -1):
-        under[j] |= 1 if mark[j] > 0 else 2 if mark[j] < 0 else 0
-        if parents[j] >= 0:
-            under[parents[j]] |= under[j]
-            centre[parents[j]] |= centre[j]
-    out = np.zeros(n, dtype=int)
-    for j in range(n):
-        if nearest[j]:
-            out[j] = nearest[j]
-        elif centre[j] or under[j] == 3:
-            out[j] = 0
-        elif under[j]:
-            out[j] = 1 if under[j] == 1 else -1
-        else:
-            side = name_key(skeleton.names[j])[0]
-            out[j] = 1 if side == "left" else -1 if side == "right" else 0
-    return out
 
 
 class Track:
