@@ -114,6 +114,19 @@ def test_decompose_json_and_text_name_the_best_components(files, capsys):
     assert "burst: component" in text
 
 
+def test_analyze_reads_the_plume_as_decompose_does(files, capsys):
+    assert main(["decompose", files["weak"], "-k", "5", "--json"]) == 0
+    decomposed = json.loads(capsys.readouterr().out)
+    assert main(["analyze", files["weak"], "-k", "5", "--json"]) == 0
+    analysed = json.loads(capsys.readouterr().out)
+    assert analysed["component_features"] == decomposed["component_features"]
+    assert [r["component"] for r in analysed["components"]] == [1, 2, 3, 4, 5]
+    assert main(["analyze", files["weak"], "-k", "5"]) == 0
+    text = capsys.readouterr().out
+    best = decomposed["best_components"]["height"]
+    assert "plume (" in text and f"height: component {best['component']} (r = " in text
+
+
 # Scale about a frame -----------------------------------------------------------------------------------------
 
 def test_scale_about_a_frame_by_hand():

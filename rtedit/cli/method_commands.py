@@ -508,6 +508,7 @@ def run_analyze(args) -> int:
     regions = face_commands.regions_summary(model)
     if regions:
         out["regions"] = regions
+    out.update(particle_commands.summary(model))
     if args.representations:
         out["representations"] = _representations(data, model.n_components_, args)
     if args.plot:
@@ -526,6 +527,7 @@ def run_analyze(args) -> int:
         print(f"{r['component']:7d}{mark} " + " ".join(f"{r[k]:22.4f}" for k in keys))
     if any(r.get("style") for r in rows):
         print("* style components (auto); d_region uses them as the emotion subset E (Eq. 5)")
+    particle_commands.print_features(out)
     if args.representations:
         print(f"\n{'representation':15} {'recon. error':>12} {'bone drift':>11} {'jerk':>10}  (share of height)")
         for r in out["representations"]:
