@@ -12,13 +12,23 @@ uniform bool use_frame_data;
 uniform vec3 root_offset;
 uniform mat4 world;  // up-axis conversion and side-by-side placement
 
-vec3 reconstruct(int j) {
-    vec3 p = basis[j].xyz;
+// The sum before placement, w included: basis and frame w are 0 except where a layer carries a
+// per-point scalar reconstructed with the position (a particle's temperature).
+vec4 reconstruct_sum(int j) {
+    vec4 p = basis[j];
     for (int i = 0; i < n_coeffs; ++i) {
-        p += coeffs[i] * basis[(i + 1) * n_points + j].xyz;
+        p += coeffs[i] * basis[(i + 1) * n_points + j];
     }
     if (use_frame_data) {
-        p += frame_data[j].xyz;
+        p += frame_data[j];
     }
+    return p;
+}
+
+vec3 placed(vec3 p) {
     return (world * vec4(p + root_offset, 1.0)).xyz;
+}
+
+vec3 reconstruct(int j) {
+    return placed(reconstruct_sum(j).xyz);
 }

@@ -15,7 +15,7 @@ from rtedit.motion.skeleton import Skeleton
 from rtedit.render.compose import FrameRenderer
 from rtedit.render.renderer import BACKGROUND, Renderer
 from rtedit.render.tracks import MeshTrack, ModelTrack
-from rtedit.render.views import component_grid, motions_view
+from rtedit.render.views import component_grid, model_track, motions_view
 from rtedit.synth import generate
 from rtedit.synth.explosion import explosion
 
@@ -125,7 +125,7 @@ def test_golden_point_cloud(gl, update):
     compare("point_cloud", _image(gl, motions_view(gl, [cloud], SMALL), SMALL, 1.0), update)
     # The same cloud through the GPU path (model) draws where the CPU path does.
     from rtedit.render.compose import View
-    track = ModelTrack(gl, model, keep_residual=True)
+    track = model_track(gl, model, keep_residual=True)  # particles: sprites on both paths
     views = motions_view(gl, [cloud], SMALL)
     gpu_views = [View([track], views[0].camera, views[0].viewport)]
     a, b = _image(gl, views, SMALL, 1.0), _image(gl, gpu_views, SMALL, 1.0)
@@ -167,7 +167,7 @@ def test_large_clouds_are_splatted_where_the_points_project(gl):
     cloud = explosion(SPLAT_ABOVE + 10_000, frames=30)
     model = MotionICA(5).fit(cloud)
     from rtedit.render.compose import View
-    track = ModelTrack(gl, model, keep_residual=True)
+    track = model_track(gl, model, keep_residual=True)  # particles: sprites on both paths
     size = (320, 180)
     cam = motions_view(gl, [cloud], size)[0].camera
     views = [View([track], cam, (0, 0) + size, follow=False, ground=False)]

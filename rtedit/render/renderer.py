@@ -192,6 +192,8 @@ class Renderer:
                 self._mesh(layer, vp, eye)
             elif isinstance(layer, FaceLayer):
                 face_layer.draw(self, layer, vp, eye)
+            else:  # a layer that draws itself (particle sprites, trails)
+                layer.draw(self, vp, scene.camera, viewport)
         ctx.disable(self.moderngl.DEPTH_TEST)
 
     def _ground(self, scene: Scene, vp: bytes) -> None:

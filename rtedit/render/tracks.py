@@ -189,13 +189,15 @@ class ModelTrack(Track):
         self.offsets = np.zeros(self.k) if offsets is None else np.asarray(offsets, dtype=np.float64)
         self.mask = np.zeros(self.k)
         self.mask[list(range(self.k)) if components is None else list(components)] = 1.0
-        n_points = model.mean_.shape[0] // 3
-        mean = model.mean_.reshape(n_points, 3)
-        mixing = model.mixing_.reshape(n_points, 3, self.k)
+        self.rows = (rows.start, rows.stop)
+        n_points = getattr(fd, "n_particles", None) or model.mean_.shape[0] // 3
+        cols = slice(0, 3 * n_points)  # the positions (particles' decomposed attributes follow them)
+        mean = model.mean_[cols].reshape(n_points, 3)
+        mixing = model.mixing_[cols].reshape(n_points, 3, self.k)
         residual = None
         if keep_residual:
-            residual = (fd.x - model.reconstruction())[rows].reshape(-1, n_points, 3)
-        self._flat = (model.mean_, model.mixing_)  # the uploaded points' mean and mixing, flat, for the CPU
+            residual = (fd.x - model.reconstruction())[rows, cols].reshape(-1, n_points, 3)
+        self._flat = (model.mean_[cols], model.mixing_[cols])  # the uploaded points' mean and mixing, flat (CPU)
         self._n_body = n_points
         if fd.representation == "points":
             # The model's points are the drawn joints (point_joints). A game rig's ground root is not
@@ -220,15 +222,16 @@ class ModelTrack(Track):
         body = slice(0, self._n_body)
         self._centroid_basis = (mean[body].mean(axis=0), mixing[body].mean(axis=0),
                                 None if residual is None else residual[:, body].mean(axis=1))
-        recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
         if fd.representation == "points":
+            recon = Reconstruction(ctx, mean, mixing, per_frame=keep_residual)
             self.root = body_path(ref)[rows] * np.array([1.0, 0.0, 1.0])
             self.layer = SkeletonLayer(recon, parents, sides, height(ref),
                                        PALETTE["component"] if color is None else np.asarray(color), head, label,
                                        ground_root=None if root is None else self._n_body)
         else:
             self.root = np.zeros((self.n_frames, 3))
-            self.layer = cloud_layer(recon, fd.x.reshape(fd.n_frames, n_points, 3), point_size, label)
+            self.layer = self._point_layer(ctx, mean, mixing, fd.x[:, cols].reshape(fd.n_frames, n_points, 3),
+                                           point_size, label)
         self._turn = None
         if turn is not None:
             angles = np.unwrap(np.asarray(turn[0], dtype=np.float64).reshape(-1))  # frames interpolate
@@ -238,6 +241,11 @@ class ModelTrack(Track):
             self._turn = (angles[:, None], pivot)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
+
+    def _point_layer(self, ctx, mean, mixing, samples, point_size, label):
+        """The layer of a point-data model (markers): a point cloud (particles override it)."""
+        recon = Reconstruction(ctx, mean, mixing, per_frame=self.residual is not None)
+        return cloud_layer(recon, samples, point_size, label)
 
     def _matrix(self, t: float) -> np.ndarray:
         if self._turn is None:
@@ -292,10 +300,15 @@ class PointsTrack(CpuTrack):
         self.up = up
         self._set_points(fill_gaps(points.positions))
         self.n_frames, self.fps = points.n_frames, points.fps
-        recon = Reconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
-        self.layer = cloud_layer(recon, self.points, point_size, label)
+        self.layer = self._point_layer(ctx, points, point_size, label)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
+
+
+    def _point_layer(self, ctx, points, point_size, label):
+        """The layer for ``points``: a point cloud (particles override it)."""
+        recon = Reconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
+        return cloud_layer(recon, self.points, point_size, label)
 
 
 class MeshTrack(Track):

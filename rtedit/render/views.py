@@ -5,16 +5,24 @@ from __future__ import annotations
 from rtedit.motion.motion import Motion
 from rtedit.render.compose import View, arrange_in_lanes, camera_angles, frame_view, grid_viewports
 from rtedit.render.layers import PALETTE
+from rtedit.render.particle_tracks import ParticleModelTrack, ParticlePointsTrack, is_particle_model
 from rtedit.render.tracks import ModelTrack, MotionTrack, PointsTrack
 
 COLOURS = [PALETTE["base"], PALETTE["style"], PALETTE["result"], PALETTE["interpolated"]]
 
 
 def track_for(ctx, data, *, label: str = "", color=None, up: str = "y"):
-    """A CPU-path track for a Motion or PointMotion."""
+    """A CPU-path track for a Motion or PointMotion (particles as sprites)."""
     if isinstance(data, Motion):
         return MotionTrack(ctx, data, label=label, color=color, up=up)
+    if data.kind == "particles":
+        return ParticlePointsTrack(ctx, data, label=label, up=up)
     return PointsTrack(ctx, data, label=label, up=up)
+
+
+def model_track(ctx, model, **kwargs):
+    """A GPU-path track of ``model`` (:class:`~rtedit.render.tracks.ModelTrack`'s arguments); particles as sprites."""
+    return (ParticleModelTrack if is_particle_model(model) else ModelTrack)(ctx, model, **kwargs)
 
 
 def motions_view(ctx, items: list, size: tuple[int, int], *, labels=None, camera: dict | None = None,
@@ -45,12 +53,16 @@ def component_grid(ctx, model, size: tuple[int, int], *, camera: dict | None = N
     """
     members = groups.components if groups is not None else [[i] for i in range(model.n_components_)]
     cells = grid_viewports(len(members) + 1, size)
-    tracks = [ModelTrack(ctx, model, components=m, up=up, sources=sources, weights=weights, offsets=offsets)
+    tracks = [model_track(ctx, model, components=m, up=up, sources=sources, weights=weights, offsets=offsets)
               for m in members]
-    tracks.append(ModelTrack(ctx, model, up=up, sources=sources, weights=weights, offsets=offsets,
-                             color=PALETTE["result"]))
-    cam = frame_view([tracks[-1]], cells[0][2:], **(camera or {}))
+    tracks.append(model_track(ctx, model, up=up, sources=sources, weights=weights, offsets=offsets,
+                              color=PALETTE["result"]))
     titles = component_titles(model, members)
+    if is_particle_model(model):  # a component's particles can go far from the plume: each cell framed on its own
+        cams = [frame_view([tr], cells[0][2:], follow=False, **(camera or {})) for tr in tracks]
+        return [View([tr], cam, cell, title=title, ground=ground, follow=False)
+                for tr, cam, cell, title in zip(tracks, cams, cells, titles + ["reconstruction"])]
+    cam = frame_view([tracks[-1]], cells[0][2:], **(camera or {}))
     return [View([tr], cam, cell, title=title, ground=ground)
             for tr, cell, title in zip(tracks, cells, titles + ["reconstruction"])]
 

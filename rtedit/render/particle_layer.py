@@ -1,0 +1,152 @@
+"""Particles drawn as soft sprites coloured by temperature (fire to smoke).
+
+A :class:`ParticleLayer` draws one point sprite per particle with
+``particle.vert`` / ``particle.frag``:
+
+- its position and its temperature are reconstructed together on the GPU
+  (:class:`ParticleReconstruction` puts the temperature in the w of the
+  mean and of each mixing column, or of the per-frame buffer on the CPU
+  path), so live weights recolour particles as they move them and a frame
+  uploads only the coefficients;
+- its colour and opacity come from the temperature ramp
+  (:func:`~rtedit.motion.temperature_ramp.ramp_table`, uploaded once as a
+  texture: the one source of the colours);
+- the sprite is sized in world units (attenuated with distance), wider as
+  it cools (smoke spreads), with a smooth falloff; sprites smaller than a
+  pixel keep one pixel and give up opacity in proportion, so a million
+  particles read as a density rather than as noise;
+- premultiplied blending without sorting: glowing fire adds light, smoke
+  hides what is behind it; depth is tested, not written;
+- particles are drawn only between their first and last frame alive
+  (one upload of two numbers each, made once).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rtedit.motion.temperature_ramp import ramp_table
+from rtedit.render.layers import Reconstruction
+
+RAMP_SIZE = 256
+SMOKE_GROWTH = 1.8   # a cold sprite's width, times a hot one's
+INTENSITY = 0.45     # a sprite's light and opacity at its centre
+SPRITE_SCALE = 6.0   # the default sprite's width, times the spacing of the particles (extent / sqrt(n))
+
+
+class ParticleReconstruction(Reconstruction):
+    """A :class:`~rtedit.render.layers.Reconstruction` whose points carry a temperature in w.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    mean : ndarray of shape (n_points, 3)
+    mixing : ndarray of shape (n_points, 3, k), optional
+    temperature : ndarray of shape (n_points, k + 1), optional
+        Column 0 the temperature's mean, column ``1 + i`` what component
+        ``i``'s coefficient adds (the GPU path); ``None`` on the CPU path,
+        where :meth:`set_frame` takes each frame's temperatures.
+    per_frame : bool
+    """
+
+    def __init__(self, ctx, mean, mixing=None, temperature=None, *, per_frame: bool = False):
+        super().__init__(ctx, mean, mixing, per_frame=per_frame)
+        if temperature is not None:
+            basis = np.frombuffer(self.basis.read(), dtype="f4").reshape(self.k + 1, self.n_points, 4).copy()
+            basis[..., 3] = np.asarray(temperature, dtype=np.float64).T
+            self.basis.write(basis.tobytes())
+
+    def set_frame(self, coeffs=None, root=None, frame=None, temperature=None) -> None:
+        """As :meth:`Reconstruction.set_frame`; ``temperature`` (n_points,) goes with ``frame`` on the CPU path."""
+        if temperature is not None:
+            self._frame_buf[:, 3] = temperature
+        super().set_frame(coeffs, root, frame)
+
+
+@dataclass(eq=False)
+class ParticleLayer:
+    """Particles as soft temperature-coloured sprites.
+
+    Attributes
+    ----------
+    recon : ParticleReconstruction
+    size : float
+        A hot sprite's width in world units (cold ones are
+        :data:`SMOKE_GROWTH` times wider).
+    cold, hot : float
+        The temperatures drawn as grey smoke and as white-yellow.
+    lifetimes : ndarray of shape (n_points, 2) or None
+        First and last frame each particle is alive (``None``: always).
+    frame : float
+        The frame drawn (set by the track each frame).
+    label : str
+    """
+
+    recon: ParticleReconstruction
+    size: float
+    cold: float
+    hot: float
+    lifetimes: np.ndarray | None = None
+    frame: float = 0.0
+    label: str = ""
+
+    def draw(self, renderer, vp: bytes, camera, viewport) -> None:
+        """Draw the sprites (the renderer calls this for the layer)."""
+        ctx, mgl = renderer.ctx, renderer.moderngl
+        prog = renderer.shaders.program("particle.vert", "particle.frag", defines={"RAMP_SIZE": f"{RAMP_SIZE}.0"})
+        ramp = renderer._gpu.get(renderer, "particle ramp", lambda: (_ramp_texture(ctx),))[0]
+        ramp.use(0)
+        self.recon.bind(prog)
+        if self.lifetimes is not None:
+            renderer._gpu.get(self, "lifetimes", lambda: (ctx.buffer(self.lifetimes.astype("f4").tobytes()),))[0] \
+                .bind_to_storage_buffer(3)
+        prog["use_lifetimes"].value = self.lifetimes is not None
+        prog["view_projection"].write(vp)
+        prog["sprite_size"].value = float(self.size)
+        prog["smoke_growth"].value = SMOKE_GROWTH
+        prog["viewport_height"].value = float(viewport[3])
+        prog["focal"].value = float(1.0 / np.tan(np.radians(camera.fov) / 2))
+        prog["frame"].value = float(self.frame)
+        prog["cold"].value, prog["hot"].value = float(self.cold), float(self.hot)
+        prog["intensity"].value = INTENSITY
+        prog["ramp"].value = 0
+        ctx.enable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
+        ctx.blend_func = mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA
+        ctx.depth_mask = False
+        renderer._shared_vao("particles", prog).render(mgl.POINTS, vertices=self.recon.n_points)
+        ctx.depth_mask = True
+        ctx.disable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
+
+
+def _ramp_texture(ctx):
+    texture = ctx.texture((RAMP_SIZE, 1), 4, ramp_table(RAMP_SIZE).tobytes(), dtype="f4")
+    texture.filter = (ctx.LINEAR, ctx.LINEAR)
+    texture.repeat_x = texture.repeat_y = False
+    return texture
+
+
+def lifetimes(alive) -> np.ndarray | None:
+    """First and last frame alive of each particle, shape (n_points, 2); ``None`` when all always are.
+
+    A particle alive in frames that are not one run (born, gone, back) is
+    drawn from its first to its last.
+    """
+    if alive is None:
+        return None
+    alive = np.asarray(alive, dtype=bool)
+    if alive.all():
+        return None
+    n_frames = alive.shape[0]
+    first = np.argmax(alive, axis=0).astype(np.float64)
+    last = (n_frames - 1 - np.argmax(alive[::-1], axis=0)).astype(np.float64)
+    never = ~alive.any(axis=0)
+    first[never], last[never] = np.inf, -np.inf
+    return np.stack([first, last], axis=1)
+
+
+def sprite_size(samples: np.ndarray) -> float:
+    """The default sprite width for particles at ``samples`` (frames, n, 3): :data:`SPRITE_SCALE` spacings."""
+    extent = float(np.ptp(samples.reshape(-1, 3), axis=0).max())
+    return SPRITE_SCALE * extent / max(60.0, 2.0 * samples.shape[1] ** 0.5)

@@ -1,0 +1,98 @@
+"""Tracks of particles drawn as soft temperature-coloured sprites.
+
+- :class:`ParticleModelTrack` (GPU path): a model of particles. The
+  temperature is reconstructed with the positions, ``T = T0 + sum_i c_i B_i``
+  per particle: from the model's own temperature columns when it was
+  decomposed with ``--attributes temperature``, otherwise ``T0, B`` are the
+  least-squares fit of each particle's recorded temperature on the model's
+  sources (over the frames drawn). A component motion (Eq. 3) is then
+  coloured by its own temperature, and an edit recolours what it moves.
+- :class:`ParticlePointsTrack` (CPU path): a particle file as recorded,
+  its temperatures uploaded with the positions each frame.
+
+Particles without a temperature are drawn in the ramp's orange.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.motion.temperature_ramp import temperature_range
+from rtedit.render.particle_layer import ParticleLayer, ParticleReconstruction, lifetimes, sprite_size
+from rtedit.render.tracks import ModelTrack, PointsTrack, _lerp_rows
+
+UNKNOWN = 0.6  # ramp position of particles without a temperature (orange)
+
+
+def is_particle_model(model) -> bool:
+    from rtedit.decompose.particles import ParticleData
+    return isinstance(model.data_, ParticleData)
+
+
+def _shown(motion, rows: tuple):
+    """Recorded temperatures (frames, n) or ``None``, and the alive mask, of ``rows`` of ``motion``."""
+    rows = slice(*rows)
+    t = motion.attributes.get("temperature")
+    alive = None if motion.alive is None else motion.alive[rows]
+    return (None if t is None else np.asarray(t[rows], dtype=np.float64)), alive
+
+
+def _range(temperature, alive) -> tuple:
+    return (0.0, 1.0) if temperature is None else temperature_range(temperature, alive)
+
+
+def temperature_basis(model, rows: tuple) -> np.ndarray | None:
+    """``[T0, B_1 .. B_k]`` per particle, shape (n, k + 1), for the model's ``rows``; ``None`` without temperatures.
+
+    Exact for a model decomposed with the temperature; otherwise the
+    least-squares fit of the recorded temperature on ``[1, u(t)]``.
+    """
+    fd = model.data_
+    n = fd.n_particles
+    if "temperature" in fd.attribute_names:
+        j = fd.attribute_names.index("temperature")
+        cols = slice(3 * n + j * n, 3 * n + (j + 1) * n)
+        scale = fd.attribute_scales[j]
+        return np.concatenate([model.mean_[cols, None], model.mixing_[cols]], axis=1) / scale
+    temperature, _ = _shown(fd.reference, rows)
+    if temperature is None:
+        return None
+    u = model.sources_[slice(*rows)]
+    design = np.concatenate([np.ones((u.shape[0], 1)), u], axis=1)
+    return (np.linalg.pinv(design) @ temperature).T
+
+
+class ParticleModelTrack(ModelTrack):
+    """A model of particles through the GPU path, as sprites (see :class:`~rtedit.render.tracks.ModelTrack`)."""
+
+    def _point_layer(self, ctx, mean, mixing, samples, point_size, label):
+        temperature, alive = _shown(self.model.data_.reference, self.rows)
+        basis = temperature_basis(self.model, self.rows)
+        if basis is None:
+            basis = np.zeros((mean.shape[0], self.k + 1))
+            basis[:, 0] = UNKNOWN
+        cold, hot = _range(temperature, alive)
+        recon = ParticleReconstruction(ctx, mean, mixing, basis, per_frame=self.residual is not None)
+        size = sprite_size(samples) if point_size is None else point_size
+        return ParticleLayer(recon, size, cold, hot, lifetimes(alive), label=label)
+
+    def set_frame(self, t: float) -> None:
+        self.layer.frame = t
+        super().set_frame(t)
+
+
+class ParticlePointsTrack(PointsTrack):
+    """A particle motion as recorded (CPU path), as sprites."""
+
+    def _point_layer(self, ctx, points, point_size, label):
+        temperature, alive = _shown(points, (0, points.n_frames))
+        cold, hot = _range(temperature, alive)
+        self.temperature = np.full((points.n_frames, points.n_points), UNKNOWN) if temperature is None \
+            else np.nan_to_num(temperature, nan=cold)
+        recon = ParticleReconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
+        size = sprite_size(self.points) if point_size is None else point_size
+        return ParticleLayer(recon, size, cold, hot, lifetimes(alive), label=label)
+
+    def set_frame(self, t: float) -> None:
+        self.layer.frame = t
+        self.layer.recon.set_frame(frame=_lerp_rows(self._uploaded, t), temperature=_lerp_rows(self.temperature, t))
