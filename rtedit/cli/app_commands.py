@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 
-from rtedit.cli import numbers
+from rtedit.cli import batch_commands, numbers
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.errors import RteditError
 
@@ -18,7 +18,7 @@ def add_demo(sub) -> None:
     p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing; "
                                     "demo face opens it on the built-in neutral and sad face takes (--out DIR "
                                     "writes them), demo explosion --out DIR writes the built-in explosion")
-    p.add_argument("what", nargs="?", choices=["face", "explosion"], default=None,
+    p.add_argument("what", nargs="?", choices=["face", "explosion", "library"], default=None,
                    help="face: the synthetic face takes (one sentence in five emotions) instead of the gaits; "
                         "explosion: the simulated explosion's particles (NPZ and a PLY sequence)")
     p.add_argument("--headless", metavar="OUT.mp4", nargs="?", const="rtedit-demo.mp4", default=None,
@@ -30,6 +30,7 @@ def add_demo(sub) -> None:
     p.add_argument("--cycles", type=numbers.number("cycles"), default=3, help="gait cycles per clip, 1 to 100 (default 3)")
     p.add_argument("--particles", type=numbers.number("particles"), default=None,
                    help="with explosion: particles, 1 to 1,000,000 (default 50,000)")
+    batch_commands.add_library_options(p)
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run_demo)
@@ -51,6 +52,8 @@ def demo_session(seed: int = 0, cycles: int = 3):
 
 
 def run_demo(args) -> int:
+    if args.what == "library" or args.clips is not None:
+        return batch_commands.run_demo_library(args)
     if args.particles is not None and args.what != "explosion":
         from rtedit.cli.usage import UsageError
         raise UsageError("--particles goes with 'rtedit demo explosion'")

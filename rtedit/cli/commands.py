@@ -150,8 +150,8 @@ def run_demo_explosion_files(args) -> int:
 
 
 def _other_commands():
-    from rtedit.cli import app_commands, method_commands, render_command
-    return app_commands.REGISTRY + method_commands.REGISTRY + render_command.REGISTRY
+    from rtedit.cli import app_commands, batch_commands, method_commands, render_command
+    return app_commands.REGISTRY + method_commands.REGISTRY + render_command.REGISTRY + batch_commands.REGISTRY
 
 
 REGISTRY = [add_info, *_other_commands()]

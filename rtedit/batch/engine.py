@@ -1,0 +1,115 @@
+"""The Dask side of a batch: a cluster to run on, and clip-by-clip submission with results streamed back.
+
+Workers compute with one BLAS thread (:data:`BLAS_THREADS`): Dask's nanny
+starts every worker process with ``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS``
+and ``MKL_NUM_THREADS`` at 1 (its ``distributed.nanny.pre-spawn-environ``), and
+each task also limits the BLAS pools with threadpoolctl, so a clip's result is
+the same on one worker or many and equals a one-process run started with
+those variables at 1.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Callable, Iterable, Iterator
+
+from rtedit.errors import RteditError
+
+BLAS_THREADS = 1
+WINDOW_PER_WORKER = 4
+"""Tasks in flight per worker: enough to keep each busy, few enough that the client holds little."""
+
+
+@contextmanager
+def one_blas_thread():
+    """Limit the BLAS and OpenMP pools of this process to :data:`BLAS_THREADS` while inside."""
+    from threadpoolctl import threadpool_limits
+    with threadpool_limits(BLAS_THREADS):
+        yield
+
+
+def limited(fn: Callable, *args, **kwargs):
+    """``fn(*args, **kwargs)`` with :func:`one_blas_thread`: how every batch task runs on a worker."""
+    with one_blas_thread():
+        return fn(*args, **kwargs)
+
+
+@contextmanager
+def dask_client(workers: int | None = None, scheduler: str | None = None):
+    """A ``dask.distributed.Client``: on the cluster at ``scheduler`` (``tcp://HOST:PORT``), else on a
+    local cluster of ``workers`` worker processes (default one per core), one thread each, closed after.
+
+    Raises
+    ------
+    RteditError
+        When the scheduler cannot be reached.
+    """
+    from dask.distributed import Client, LocalCluster
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as e:
+            raise RteditError(f"--scheduler {scheduler}: cannot connect ({e})") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    try:
+        with Client(cluster) as client:
+            yield client
+    finally:
+        cluster.close()
+
+
+def n_workers(client) -> int:
+    """Workers the client's scheduler has now (at least 1)."""
+    return max(len(client.scheduler_info(n_workers=-1).get("workers", {})), 1)
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A task that did not return: the error that stopped it (a worker killed too often, say)."""
+
+    error: str
+
+
+def stream(client, fn: Callable, jobs: Iterable, args: Callable, *, window: int | None = None) -> Iterator:
+    """Submit ``fn(*args(job))`` for each job, at most ``window`` in flight, and yield ``(job, result)``
+    as each finishes (a :class:`Failure` as its result when the task raised); results are released as
+    soon as they are yielded, so the client holds only the tasks in flight. Leaving early (Ctrl+C)
+    cancels what is still in flight.
+    """
+    from dask.distributed import as_completed
+    window = window or WINDOW_PER_WORKER * n_workers(client)
+    todo = iter(jobs)
+    pending: dict = {}
+    finished = as_completed()
+
+    def top_up() -> None:
+        for job in todo:
+            future = client.submit(limited, fn, *args(job), pure=False)
+            pending[future] = job
+            finished.add(future)
+            if len(pending) >= window:
+                return
+
+    top_up()
+    try:
+        for future in finished:
+            job = pending.pop(future)
+            try:
+                result = future.result()
+            except Exception as e:  # the task's own errors are rows; this is Dask giving up on it
+                result = Failure(f"{type(e).__name__}: {e}")
+            future.release()
+            yield job, result
+            top_up()
+    finally:
+        if pending:
+            client.cancel(list(pending))

@@ -1,0 +1,48 @@
+"""``rtedit batch transfer``: one style given to every clip of a library, resumably, with a summary table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rtedit.batch import resumable
+from rtedit.batch.clip_transfer import COLUMNS, StyleSource, clip_settings, learn_style, transfer_clip
+from rtedit.batch.clips import clip_seed, file_sha256, output_paths
+from rtedit.batch.tables import write_table
+from rtedit.edit.settings import Settings
+from rtedit.pipeline import load_inputs
+
+SUMMARY = "summary.csv"
+
+
+def style_library(client, clips: list, outdir: Path, source: StyleSource, settings: Settings, *,
+                  force: bool = False) -> dict:
+    """Give every clip the style; outputs under ``outdir`` as the clips lie under their common folder.
+
+    Each clip's seed comes from the settings' seed and its name (:func:`~rtedit.batch.clips.clip_seed`);
+    with a neutral the style is learned once, on a worker, with the settings' seed, and handed to every
+    task. The manifest keys the settings with the style's files' hashes, so a changed style redoes all.
+
+    Returns
+    -------
+    dict
+        ``done``, ``failed``, ``skipped`` and ``summary`` (the table's path).
+    """
+    outputs = output_paths(clips, outdir)
+    record = {"transfer": settings.to_dict(), "style": {Path(p).name: file_sha256(p) for p in source.files}}
+    if source.neutral:
+        style = client.submit(learn_style, source, settings, pure=False)
+        style.result()  # a style that cannot be learned is one error before any clip, not one per clip
+    else:
+        style = None
+        load_inputs(source.files)  # the same for a style clip that cannot be read
+
+    def args(job):
+        clip_own = settings if source.neutral else clip_settings(settings, clip_seed(settings.decomposition.seed,
+                                                                                     job.clip.rel))
+        return job.clip.path, str(job.output), source, clip_own, style
+
+    manifest, counts = resumable.run(client, transfer_clip, args, clips, outputs, outdir, record, force=force)
+    rows = [{"clip": c.rel, **manifest.entries.get(c.rel, {})} for c in clips]
+    summary = write_table(outdir / SUMMARY, COLUMNS, rows)
+    return {"done": counts.done, "failed": counts.failed, "skipped": counts.skipped,
+            "errors": [r["error"] for r in rows if r.get("error")], "summary": str(summary)}
