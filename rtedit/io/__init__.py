@@ -9,22 +9,52 @@ with ``force``.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+import dataclasses
 import os
 from pathlib import Path
 
 from rtedit.errors import FileFormatError, OutputPathError
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
+from rtedit.motion.units import check_units
 
-READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc", ".csv": "openface", ".ply": "ply"}
-WRITERS = {Motion: (".bvh", ".npz"), PointMotion: (".npz", ".trc", ".c3d", ".ply")}
+USD = (".usd", ".usda", ".usdc")
+READERS = {".bvh": "bvh", ".npz": "npz", ".c3d": "c3d", ".trc": "trc", ".csv": "openface", ".ply": "ply",
+           **{ext: "usd" for ext in USD}}
+WRITERS = {Motion: (".bvh", ".npz", *USD), PointMotion: (".npz", ".trc", ".c3d", ".ply", *USD)}
+_UNITS = contextvars.ContextVar("rtedit_units", default=None)
+
+
+@contextlib.contextmanager
+def stated_units(units: str | None):
+    """Within the block, :func:`load` gives every motion these units (``--units``; ``None``: as read)."""
+    token = _UNITS.set(None if units is None else check_units(units))
+    try:
+        yield
+    finally:
+        _UNITS.reset(token)
 
 
 def load(path: str | os.PathLike):
     """Read a motion file: BVH and rtedit-motion NPZ -> :class:`~rtedit.motion.Motion`;
     point NPZ, C3D, TRC, OpenFace CSV (68 landmarks, :mod:`rtedit.io.openface`) and PLY particle
     sequences (``name.####.ply`` or any one numbered file of it, :mod:`rtedit.io.ply_files`) ->
-    :class:`~rtedit.motion.point_motion.PointMotion`."""
+    :class:`~rtedit.motion.point_motion.PointMotion`; USD (``.usd``, ``.usda``, ``.usdc``): its
+    first skeleton as a Motion, else its point cloud or animated mesh as a PointMotion.
+
+    Within :func:`stated_units` every motion has the units it states (``--units``).
+    """
+    data = _read(path)
+    units = _UNITS.get()
+    if units is None or data.units == units:
+        return data
+    return data.replace(units=units) if isinstance(data, Motion) else dataclasses.replace(data, units=units)
+
+
+def _read(path: str | os.PathLike):
+    """The file read by the reader of its extension (see :func:`load`)."""
     path = os.fspath(path)
     ext = Path(path).suffix.lower()
     if ext not in READERS and os.path.isfile(path):
@@ -45,6 +75,9 @@ def load(path: str | os.PathLike):
     if ext == ".csv":
         from rtedit.io.openface import read_openface_csv
         return read_openface_csv(path)
+    if ext in USD:
+        from rtedit.io.usd_files import load_usd
+        return load_usd(path)
     from rtedit.io import point_files
     if ext == ".npz":
         from rtedit.io.npz_motion import MOTION_FORMAT, npz_format, read_npz_motion
@@ -57,8 +90,8 @@ def load(path: str | os.PathLike):
 def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = False, inputs: tuple = ()) -> None:
     """Write a motion by the path's extension (the mirror of :func:`load`).
 
-    A skeletal motion goes to BVH (its own frame time text kept) or NPZ;
-    point data to NPZ, TRC, C3D or a PLY sequence (``name.####.ply``, or
+    A skeletal motion goes to BVH (its own frame time text kept), NPZ or USD
+    (:mod:`rtedit.io.usd_files`); point data to NPZ, TRC, C3D, USD or a PLY sequence (``name.####.ply``, or
     ``name.ply`` as ``name.0001.ply`` ...: one file per frame). Files are
     written atomically.
 
@@ -76,7 +109,10 @@ def save(obj: Motion | PointMotion, path: str | os.PathLike, *, force: bool = Fa
     if ext not in WRITERS[kind]:
         what = "a skeletal motion" if kind is Motion else "point data"
         raise OutputPathError(f"{path}: {what} is written as {' or '.join(WRITERS[kind])}")
-    if kind is Motion and ext == ".bvh":
+    if ext in USD:
+        from rtedit.io.usd_files import save_usd
+        save_usd(obj, path, force=force, inputs=inputs)
+    elif kind is Motion and ext == ".bvh":
         from rtedit.io.bvh_writer import write_bvh
         write_bvh(obj, path, force=force, inputs=inputs)
     elif kind is Motion:

@@ -20,9 +20,10 @@ import numpy as np
 
 from rtedit.errors import BVHParseError
 from rtedit.motion.channels import motion_from_channels
-from rtedit.motion.kinematics import positions
+from rtedit.motion.kinematics import height, positions
 from rtedit.motion.motion import Motion
 from rtedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skeleton
+from rtedit.motion.units import UNKNOWN, guess_units
 
 _CHANNEL_NAMES = {c.lower(): c for c in POSITION_CHANNELS + ROTATION_CHANNELS}
 _TOKEN = re.compile(r"\S+")
@@ -344,7 +345,15 @@ def read_bvh(path: str | os.PathLike) -> Motion:
     motion = motion_from_channels(bvh.skeleton, bvh.channel_values, _fps_from_frame_time(bvh.frame_time),
                                   bvh.frame_time_text)
     _check_finite(motion, bvh, path)
-    return motion
+    return with_guessed_units(motion)
+
+
+def with_guessed_units(motion: Motion) -> Motion:
+    """``motion`` with the unit its body's height suggests (:func:`~rtedit.motion.units.guess_units`)
+    when it states none."""
+    if motion.units != UNKNOWN:
+        return motion
+    return motion.replace(units=guess_units(height(motion)))
 
 
 def _check_finite(motion: Motion, bvh: BVHFile, path: str) -> None:

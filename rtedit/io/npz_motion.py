@@ -24,12 +24,13 @@ import zlib
 
 import numpy as np
 
-from rtedit.errors import FileFormatError, PointFileError
-from rtedit.io.bvh_reader import FPS_RANGE, MAX_JOINTS, MAX_POSITION
+from rtedit.errors import FileFormatError, MotionError, PointFileError
+from rtedit.io.bvh_reader import FPS_RANGE, MAX_JOINTS, MAX_POSITION, with_guessed_units
 from rtedit.io.safe_write import write_npz
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 from rtedit.motion.skeleton import Skeleton
+from rtedit.motion.units import UNKNOWN, check_units
 
 
 def skeleton_to_json(sk: Skeleton) -> str:
@@ -94,7 +95,8 @@ def pack(prefix: str, data) -> dict:
     if isinstance(data, Motion):
         return {f"{prefix}kind": np.array("skeleton"), f"{prefix}skeleton": np.array(skeleton_to_json(data.skeleton)),
                 f"{prefix}rotations": data.rotations, f"{prefix}translations": data.translations,
-                f"{prefix}fps": np.array(data.fps), f"{prefix}frame_time": np.array(data.frame_time or "")}
+                f"{prefix}fps": np.array(data.fps), f"{prefix}frame_time": np.array(data.frame_time or ""),
+                f"{prefix}units": np.array(data.units)}
     return {f"{prefix}kind": np.array("points"), f"{prefix}positions": data.positions,
             f"{prefix}fps": np.array(data.fps), f"{prefix}names": np.array(data.names),
             f"{prefix}regions": np.array(json.dumps({k: list(v) for k, v in data.regions.items()})),
@@ -185,7 +187,12 @@ def _motion(prefix: str, z: "NpzContents") -> Motion:
     frame_time = z.text(f"{prefix}frame_time") if f"{prefix}frame_time" in z else ""
     if frame_time and not _frame_time_text(frame_time):
         z.fail(f"{prefix}frame_time", f"must be a positive number as a BVH file writes it, not {frame_time[:40]!r}")
-    return Motion(skeleton, rot, trans, fps, frame_time or None)
+    units = z.text(f"{prefix}units") if f"{prefix}units" in z else UNKNOWN
+    try:
+        units = check_units(units)
+    except MotionError as e:
+        z.fail(f"{prefix}units", str(e))
+    return with_guessed_units(Motion(skeleton, rot, trans, fps, frame_time or None, units))
 
 
 UNIT_TOLERANCE = 1e-3   # quaternion length; rtedit writes them to 1e-15

@@ -150,13 +150,13 @@ def sphere(rings: int = 6, segments: int = 12) -> tuple[np.ndarray, np.ndarray]:
     faces = []
     for s in range(segments):
         n = (s + 1) % segments
-        faces.append((0, 1 + n, 1 + s, 1 + s))
+        faces.append((1 + s, 0, 1 + n, 1 + n))
         for r in range(rings - 2):
             a, b = 1 + r * segments, 1 + (r + 1) * segments
             faces.append((a + s, a + n, b + n, b + s))
         last = 1 + (rings - 2) * segments
         faces.append((last + s, last + n, bottom, bottom))
-    return points, np.array(faces)[:, ::-1]
+    return points, np.array(faces)
 
 
 def capsule_mesh(skeleton, height: float, *, segments: int = 12) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -185,8 +185,8 @@ def capsule_mesh(skeleton, height: float, *, segments: int = 12) -> tuple[np.nda
     ball, ball_faces = sphere(segments=segments)
     a = np.linspace(0, 2 * np.pi, segments, endpoint=False)
     circle = np.stack([np.cos(a), np.zeros_like(a), np.sin(a)], -1)
-    tube_faces = np.array([(s, (s + 1) % segments, segments + (s + 1) % segments, segments + s)
-                           for s in range(segments)])[:, ::-1]
+    tube_faces = np.array([(segments + s, segments + (s + 1) % segments, (s + 1) % segments, s)
+                           for s in range(segments)])
     points, faces, bound = [], [], []
 
     def add(p, f, joint):

@@ -9,6 +9,7 @@ import numpy as np
 from rtedit.errors import MotionError
 from rtedit.motion import quaternion as quat
 from rtedit.motion.skeleton import Skeleton
+from rtedit.motion.units import UNKNOWN, check_units
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -36,6 +37,10 @@ class Motion:
         The frame time as the file wrote it (``"0.0083333"``), kept so that
         writing the motion back gives the same text; dropped when the frame
         rate changes. ``None``: ``1 / fps``.
+    units : str
+        Length unit of the offsets and translations (:mod:`rtedit.motion.units`):
+        ``"cm"``, ``"5.7 cm"``, ... or ``"unknown"``. BVH states none: its
+        reader guesses one from the body's height.
     """
 
     skeleton: Skeleton
@@ -43,6 +48,7 @@ class Motion:
     translations: np.ndarray
     fps: float
     frame_time: str | None = None
+    units: str = UNKNOWN
 
     def __post_init__(self):
         r = _readonly(self.rotations)
@@ -57,6 +63,7 @@ class Motion:
         object.__setattr__(self, "rotations", r)
         object.__setattr__(self, "translations", t)
         object.__setattr__(self, "fps", float(self.fps))
+        object.__setattr__(self, "units", check_units(self.units))
 
     @classmethod
     def from_rotations(cls, skeleton: Skeleton, rotations: np.ndarray,
@@ -90,7 +97,8 @@ class Motion:
     def replace(self, **changes) -> "Motion":
         """A copy with some fields replaced (arrays are validated again)."""
         fields = dict(skeleton=self.skeleton, rotations=self.rotations,
-                      translations=self.translations, fps=self.fps, frame_time=self.frame_time)
+                      translations=self.translations, fps=self.fps, frame_time=self.frame_time,
+                      units=self.units)
         fields.update(changes)
         if "fps" in changes and "frame_time" not in changes and float(changes["fps"]) != self.fps:
             fields["frame_time"] = None
@@ -157,4 +165,4 @@ def concatenate(motions: list[Motion]) -> Motion:
     return Motion(first.skeleton,
                   np.concatenate([m.rotations for m in motions]),
                   np.concatenate([m.translations for m in motions]),
-                  first.fps, first.frame_time)
+                  first.fps, first.frame_time, first.units)

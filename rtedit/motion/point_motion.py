@@ -24,7 +24,7 @@ class PointMotion:
         Named groups of point indices (mouth, eyebrows, ...).
     units : str
         Length unit of ``positions`` as the file states it (``"mm"``,
-        ``"m"``, ...), or ``"unknown"``.
+        ``"m"``, ... see :mod:`rtedit.motion.units`), or ``"unknown"``.
     kind : str
         ``"markers"`` or ``"particles"``.
     attributes : dict of str to ndarray of shape (n_frames, n_points), optional

@@ -1,0 +1,101 @@
+"""USD files: what :func:`rtedit.io.save` and :func:`rtedit.io.load` do with ``.usd``, ``.usda``, ``.usdc``.
+
+One stage per file (:mod:`rtedit.io.usd_stage`): a skeletal motion is a
+figure at ``/Root/Figure`` (:mod:`rtedit.io.usd_skeleton`), point data a
+``Points`` prim at ``/Root/Particles`` or ``/Root/Markers``
+(:mod:`rtedit.io.usd_points`), motions side by side (a model's components)
+figures ``/Root/C1``, ``/Root/C2``... Reading takes the first skeleton of
+the stage, else its first ``Points``, else its first animated mesh
+(:mod:`rtedit.io.usd_mesh`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtedit.errors import FileFormatError, MotionError
+from rtedit.io.usd_stage import ROOT, open_stage, pxr, stage_units, write_stage
+from rtedit.motion.kinematics import height, positions
+from rtedit.motion.motion import Motion
+
+FIGURE = f"{ROOT}/Figure"
+SPACING = 0.8  # of the body height between figures side by side
+
+
+def save_usd(obj, path, *, force: bool = False, inputs: tuple = ()) -> None:
+    """Write a Motion (UsdSkel figure) or PointMotion (``Points``) as a USD stage."""
+    from rtedit.io.usd_points import define_points
+    if isinstance(obj, Motion):
+        h = height(obj)
+        write_stage(path, lambda stage, root: _figure(stage, FIGURE, obj), fps=obj.fps, n_frames=obj.n_frames,
+                    meters_per_unit=stage_units(obj.units, h), force=force, inputs=inputs)
+        return
+    where = f"{ROOT}/{'Particles' if obj.kind == 'particles' else 'Markers'}"
+    write_stage(path, lambda stage, root: define_points(stage, where, obj), fps=obj.fps, n_frames=obj.n_frames,
+                meters_per_unit=stage_units(obj.units), force=force, inputs=inputs)
+
+
+def save_usd_side_by_side(motions: list, path, *, names=None, force: bool = False, inputs: tuple = ()) -> None:
+    """Write skeletal motions (a result and its component motions) as figures side by side on one stage.
+
+    Each figure is a SkelRoot ``/Root/<name>`` (default ``M1, M2, ...``),
+    placed along X :data:`SPACING` body heights apart, so another tool shows
+    the component grid as a scene.
+    """
+    if not motions:
+        raise MotionError("nothing to write")
+    names = list(names) if names is not None else [f"M{i + 1}" for i in range(len(motions))]
+    from pxr import Tf
+    first = motions[0]
+    h = height(first)
+    frames = max(m.n_frames for m in motions)
+    if any(abs(m.fps - first.fps) > 1e-6 * first.fps for m in motions):
+        raise MotionError("motions side by side must share the frame rate")
+    step = SPACING * h + float(np.ptp(positions(first)[..., 0]))
+
+    def fill(stage, root):
+        for k, (m, name) in enumerate(zip(motions, names)):
+            _figure(stage, f"{ROOT}/{Tf.MakeValidIdentifier(name)}", m, offset=(k * step, 0.0, 0.0))
+
+    write_stage(path, fill, fps=first.fps, n_frames=frames, meters_per_unit=stage_units(first.units, h),
+                force=force, inputs=inputs)
+
+
+def _figure(stage, path: str, motion: Motion, offset=(0.0, 0.0, 0.0)) -> None:
+    from rtedit.io.usd_skeleton import define_figure
+    define_figure(stage, path, motion, offset=offset)
+
+
+def load_usd(path: str):
+    """A USD stage's first skeleton as a Motion, else its first point cloud or animated mesh as a PointMotion."""
+    from rtedit.io.usd_mesh import read_mesh
+    from rtedit.io.usd_points import read_points
+    from rtedit.io.usd_skeleton import read_skeleton
+    _, _, _, UsdGeom, _, _ = pxr()
+    stage = open_stage(path)
+    try:
+        motion = read_skeleton(stage, path)
+        if motion is not None and not _only_drives_blend_shapes(motion):
+            return motion
+        prims = list(stage.Traverse())
+        clouds = [p for p in prims if p.IsA(UsdGeom.Points)]
+        points = next((p for p in clouds if _animated(p)), clouds[0] if clouds else None)
+        if points is not None:
+            return read_points(stage, points, path)
+        mesh = next((p for p in prims if p.IsA(UsdGeom.Mesh) and _animated(p)), None)
+        mesh = mesh or next((p for p in prims if p.IsA(UsdGeom.Mesh)), None)
+        if mesh is not None:
+            return read_mesh(stage, mesh, path)
+    except MotionError as e:
+        raise FileFormatError(str(e), path) from None
+    raise FileFormatError("holds no skeleton, point cloud or mesh rtedit reads", path)
+
+
+def _only_drives_blend_shapes(motion: Motion) -> bool:
+    """A one-joint skeleton that holds still: the rig of a blend-shape mesh, not a motion."""
+    return motion.skeleton.n_joints == 1 and np.ptp(motion.translations, axis=0).max(initial=0.0) == 0.0
+
+
+def _animated(prim) -> bool:
+    from pxr import UsdGeom
+    return UsdGeom.PointBased(prim).GetPointsAttr().GetNumTimeSamples() > 1

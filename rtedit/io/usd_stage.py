@@ -1,0 +1,154 @@
+"""USD stages as rtedit writes and reads them: the optional ``pxr`` import, stage metadata, validation.
+
+Every stage rtedit writes has its up axis (Y: rtedit's data are Y up),
+``metersPerUnit`` from the data's units (:mod:`rtedit.motion.units`;
+centimetres, USD's own fallback, when they are unknown), a ``defaultPrim``
+``/Root``, ``timeCodesPerSecond`` and ``framesPerSecond`` equal to the frame
+rate, and frames at time codes ``0 .. n_frames - 1``. ``pxr`` (the
+``usd-core`` package, ``pip install -e ".[usd]"``) is imported here only, and
+only when a USD file is written or read.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from rtedit.errors import FileFormatError, OutputPathError
+from rtedit.motion.units import UNKNOWN, guess_units, meters_per_unit
+
+SUFFIXES = (".usd", ".usda", ".usdc")
+ROOT = "/Root"
+UNKNOWN_METERS_PER_UNIT = 0.01
+
+
+class UsdUnavailableError(OutputPathError):
+    """USD was asked for and ``pxr`` is not installed."""
+
+
+def pxr():
+    """The ``pxr`` package's modules used here, imported on first use.
+
+    Raises
+    ------
+    UsdUnavailableError
+        One line saying what to install.
+    """
+    try:
+        from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
+    except ImportError:
+        raise UsdUnavailableError('USD files need usd-core: pip install -e ".[usd]"') from None
+    return Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
+
+
+def stage_units(units: str, height: float | None = None) -> float:
+    """``metersPerUnit`` for data in ``units`` (guessed from ``height`` when unknown and given)."""
+    if units == UNKNOWN and height is not None:
+        units = guess_units(height)
+    mpu = meters_per_unit(units)
+    return UNKNOWN_METERS_PER_UNIT if mpu is None else mpu
+
+
+def units_from_meters(mpu: float) -> str:
+    """The unit string of a stage's ``metersPerUnit`` (``0.01`` -> ``"cm"``, ``0.0564`` -> ``"5.64 cm"``)."""
+    from rtedit.motion.units import METRES
+    for name, value in METRES.items():
+        if abs(mpu - value) <= 1e-9 * value:
+            return name
+    return f"{mpu * 100:.6g} cm"
+
+
+def new_stage(path: str, *, fps: float, n_frames: int, meters_per_unit: float):
+    """An empty stage at ``path`` (a temporary name: the caller renames it) with rtedit's metadata.
+
+    Returns
+    -------
+    stage : Usd.Stage
+    root : Usd.Prim
+        ``/Root``, an Xform, the default prim.
+    """
+    _, _, Usd, UsdGeom, _, _ = pxr()
+    stage = Usd.Stage.CreateNew(path)
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    UsdGeom.SetStageMetersPerUnit(stage, float(meters_per_unit))
+    stage.SetTimeCodesPerSecond(float(fps))
+    stage.SetFramesPerSecond(float(fps))
+    stage.SetStartTimeCode(0)
+    stage.SetEndTimeCode(max(n_frames - 1, 0))
+    root = UsdGeom.Xform.Define(stage, ROOT).GetPrim()
+    stage.SetDefaultPrim(root)
+    return stage, root
+
+
+def write_stage(path, fill, *, fps: float, n_frames: int, meters_per_unit: float,
+                force: bool = False, inputs: tuple = ()) -> None:
+    """Write a stage atomically: ``fill(stage, root)`` defines its prims under ``/Root``."""
+    from rtedit.io.safe_write import write_atomic
+    suffix = Path(path).suffix.lower()
+    if suffix not in SUFFIXES:
+        raise OutputPathError(f"{path}: a USD file ends in {', '.join(SUFFIXES)}")
+    pxr()
+
+    def write(tmp: str):
+        os.remove(tmp)  # USD makes the layer itself
+        stage, root = new_stage(tmp, fps=fps, n_frames=n_frames, meters_per_unit=meters_per_unit)
+        fill(stage, root)
+        stage.GetRootLayer().Save()
+
+    write_atomic(path, write, force=force, inputs=inputs, suffix=suffix)
+
+
+def open_stage(path: str):
+    """A stage read from ``path``; a file USD cannot read raises :class:`FileFormatError`."""
+    _, _, Usd, _, _, _ = pxr()
+    from pxr import Tf
+    try:
+        stage = Usd.Stage.Open(os.fspath(path))
+    except Tf.ErrorException as e:
+        raise FileFormatError(f"not a USD file USD can read ({_first_line(str(e))})", path) from None
+    if stage is None:
+        raise FileFormatError("not a USD file USD can read", path)
+    return stage
+
+
+def stage_rate(stage) -> float:
+    """Frames per second: the stage's ``timeCodesPerSecond`` (Blender writes it; 24 when unset)."""
+    return float(stage.GetTimeCodesPerSecond())
+
+
+def stage_meters(stage) -> float:
+    """The stage's ``metersPerUnit`` (USD's fallback, 0.01, when unset)."""
+    _, _, _, UsdGeom, _, _ = pxr()
+    return float(UsdGeom.GetStageMetersPerUnit(stage))
+
+
+def to_rtedit(stage, prim, time) -> np.ndarray:
+    """The 4x4 matrix (column vectors) taking a prim's own coordinates to rtedit's Y-up world:
+    its local-to-world transform at ``time``, then Z up turned to Y up when the stage is Z up
+    (Blender writes Z up), ``(x, y, z) -> (x, z, -y)``."""
+    _, _, Usd, UsdGeom, _, _ = pxr()
+    world = np.array(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode(time))).T
+    if UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z:
+        world = np.array([[1.0, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]]) @ world
+    return world
+
+
+def transformed(points: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """``points`` of shape (..., 3) through a 4x4 column-vector ``matrix``."""
+    return points @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def validation_errors(path: str) -> list:
+    """What USD's own validators (every registered one) say is an error in the file, one string each."""
+    _, _, Usd, _, _, _ = pxr()
+    from pxr import UsdValidation
+    context = UsdValidation.ValidationContext(UsdValidation.ValidationRegistry().GetOrLoadAllValidators())
+    stage = Usd.Stage.Open(os.fspath(path))
+    return [f"{e.GetName()}: {e.GetMessage()}" for e in context.Validate(stage)
+            if e.GetType() == UsdValidation.ValidationErrorType.Error]
+
+
+def _first_line(text: str) -> str:
+    return next((s.strip() for s in text.splitlines() if s.strip()), "unreadable")
