@@ -8,7 +8,7 @@ from pathlib import Path
 
 from rtedit.io.safe_write import write_text
 
-FIGURES = (("frames", "frames", "{:d}"), ("fps", "fps", "{:g}"), ("duration", "s", "{:.2f}"),
+FIGURES = (("frames", "frames", "{:d}"), ("fps", "fps", "{:g}"), ("duration", "seconds", "{:.2f}"),
            ("joints", "joints", "{:d}"), ("height", "height", "{:.1f}"), ("trunk_lean", "lean °", "{:.1f}"),
            ("knee_flexion", "knee °", "{:.1f}"), ("root_speed", "speed /s", "{:.1f}"))
 

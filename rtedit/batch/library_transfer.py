@@ -28,13 +28,13 @@ def style_library(client, clips: list, outdir: Path, source: StyleSource, settin
         ``done``, ``failed``, ``skipped`` and ``summary`` (the table's path).
     """
     outputs = output_paths(clips, outdir)
+    load_inputs(source.files)  # a style file that cannot be read is one error before any work
     record = {"transfer": settings.to_dict(), "style": {Path(p).name: file_sha256(p) for p in source.files}}
     if source.neutral:
         style = client.submit(learn_style, source, settings, pure=False)
         style.result()  # a style that cannot be learned is one error before any clip, not one per clip
     else:
         style = None
-        load_inputs(source.files)  # the same for a style clip that cannot be read
 
     def args(job):
         clip_own = settings if source.neutral else clip_settings(settings, clip_seed(settings.decomposition.seed,

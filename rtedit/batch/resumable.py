@@ -51,7 +51,11 @@ def plan(clips: list, outputs: list, manifest: Manifest, force: bool) -> tuple:
     """(jobs to run, how many clips are done and unchanged)."""
     jobs, skipped = [], 0
     for clip, out in zip(clips, outputs):
-        sha = file_sha256(clip.path)
+        try:
+            sha = file_sha256(clip.path)
+        except OSError:
+            sha = ""  # the worker's load says what is wrong, as the clip's error
+
         if not force and manifest.is_done(clip.rel, sha, out):
             skipped += 1
         else:

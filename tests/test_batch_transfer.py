@@ -1,0 +1,236 @@
+"""rtedit batch transfer on a real local Dask cluster: equal to the single-clip command clip by clip, resumable,
+safe when a worker is killed or the user presses Ctrl+C, roles across skeletons."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from batch_runs import BLAS_ENV, difference_in_heights, manifest_entries, rtedit, single_runs
+from conftest import clip_path
+
+TOLERANCE = 1e-9  # of body height
+SETTINGS = ("-k", "5", "--amount", "0.8")
+BATCH_SEED = 7
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory):
+    """20 synthetic clips and a style clip (the built-in sneak)."""
+    from rtedit.io.bvh_writer import write_bvh
+    from rtedit.synth import generate
+    from rtedit.synth.library import write_library
+    root = tmp_path_factory.mktemp("batch_transfer")
+    write_library(root / "lib", 20, seed=3, cycles=2)
+    write_bvh(generate("sneak", cycles=2, seed=1), root / "sneak.bvh")
+    return root
+
+
+def _clips(lib: Path) -> list:
+    return sorted(p.relative_to(lib).as_posix() for p in lib.rglob("*.bvh"))
+
+
+@pytest.fixture(scope="module")
+def first_run(library):
+    """The batch over the 20 clips with 2 local worker processes, and the single-clip command's results."""
+    lib, out, ref = library / "lib", library / "out", library / "ref"
+    proc = rtedit("batch", "transfer", lib, "--style", library / "sneak.bvh", *SETTINGS, "--seed", BATCH_SEED,
+                  "-o", out, "--workers", "2")
+    from rtedit.batch.clips import clip_seed
+    argvs = []
+    for rel in _clips(lib):
+        (ref / rel).parent.mkdir(parents=True, exist_ok=True)
+        argvs.append(["transfer", lib / rel, library / "sneak.bvh", *SETTINGS,
+                      "--seed", clip_seed(BATCH_SEED, rel), "-o", ref / rel])
+    single_runs(argvs, library)
+    return proc, out, ref
+
+
+def test_batch_equals_the_single_clip_command_clip_by_clip(library, first_run):
+    proc, out, ref = first_run
+    assert "20 clips: 20 given the style, 0 failed, 0 unchanged" in proc.stdout
+    entries = manifest_entries(out)
+    assert sorted(entries) == _clips(library / "lib")
+    assert len({e["seed"] for e in entries.values()}) == 20  # each clip its own seed
+    worst = max(difference_in_heights(ref / rel, out / rel) for rel in entries)
+    assert worst < TOLERANCE, f"batch and single-clip results differ by {worst:.3g} body heights"
+    summary = (out / "summary.csv").read_text().splitlines()
+    assert summary[0].startswith("clip,seed,components,trunk_lean_before,trunk_lean_after")
+    assert len(summary) == 21 and all(line.endswith(",") for line in summary[1:])  # no error column filled
+
+
+def test_rerun_does_nothing_and_a_changed_input_is_redone(library, first_run):
+    _, out, ref = first_run
+    lib = library / "lib"
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("*.bvh")}
+    manifest = (out / "manifest.jsonl").read_bytes()
+    proc = rtedit("batch", "transfer", lib, "--style", library / "sneak.bvh", *SETTINGS, "--seed", BATCH_SEED,
+                  "-o", out, "--workers", "1")
+    assert "0 given the style, 0 failed, 20 unchanged" in proc.stdout
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*.bvh")} == before
+    assert (out / "manifest.jsonl").read_bytes() == manifest
+
+    changed = _clips(lib)[4]
+    from rtedit.io.bvh_writer import write_bvh
+    from rtedit.synth.library import library_clip
+    write_bvh(library_clip(99, seed=3).motion(2), lib / changed, force=True)
+    proc = rtedit("batch", "transfer", lib, "--style", library / "sneak.bvh", *SETTINGS, "--seed", BATCH_SEED,
+                  "-o", out, "--workers", "1")
+    assert "1 given the style, 0 failed, 19 unchanged" in proc.stdout
+    redone = {p for p, t in before.items() if p.stat().st_mtime_ns != t}
+    assert redone == {out / changed}
+    from rtedit.batch.clips import clip_seed
+    single_runs([["transfer", lib / changed, library / "sneak.bvh", *SETTINGS, "--seed",
+                  clip_seed(BATCH_SEED, changed), "-o", ref / changed, "--force"]], library)
+    assert difference_in_heights(ref / changed, out / changed) < TOLERANCE
+
+
+@pytest.fixture()
+def cluster():
+    """A local Dask cluster of 2 worker processes owned by the test, and a client on it."""
+    from dask.distributed import Client, LocalCluster
+    import logging
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as c, Client(c) as client:
+        yield c, client
+
+
+def _start_batch(library, out, scheduler) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "rtedit", "batch", "transfer", str(library / "lib"), "--style",
+                             str(library / "sneak.bvh"), *SETTINGS, "--seed", str(BATCH_SEED), "-o", str(out),
+                             "--scheduler", scheduler], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=os.environ | BLAS_ENV)
+
+
+def _wait_for_entries(out: Path, n: int, proc, timeout: float = 30) -> int:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "manifest.jsonl").is_file():
+            done = len(manifest_entries(out))
+            if done >= n:
+                return done
+        time.sleep(0.02)
+    raise AssertionError(f"the batch did not record {n} clips in time (exit {proc.poll()})")
+
+
+def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, first_run, cluster):
+    _, _, ref = first_run
+    _, client = cluster
+    out = library / "out_killed"
+    proc = _start_batch(library, out, client.scheduler.address)
+    try:
+        done_at_kill = _wait_for_entries(out, 2, proc)
+        busy = {w: tasks for w, tasks in client.processing().items() if tasks}
+        assert busy, "no worker was running a task when the test meant to kill one"
+        victim = next(iter(busy))
+        pid = client.run(os.getpid, workers=[victim])[victim]
+        os.kill(pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate(timeout=50)
+    finally:
+        proc.kill()
+    assert done_at_kill < 20, "the batch was over before the kill"
+    assert proc.returncode == 0, stderr
+    assert "20 given the style, 0 failed" in stdout
+    entries = manifest_entries(out)
+    assert all(e["status"] == "done" for e in entries.values()) and len(entries) == 20
+    assert not [p for p in out.rglob(".*") if p.is_file()], "a temporary file was left"
+    worst = max(difference_in_heights(ref / rel, out / rel) for rel in entries)
+    assert worst < TOLERANCE
+
+
+def test_ctrl_c_stops_cleanly_and_the_next_run_resumes(library, first_run, cluster):
+    _, _, ref = first_run
+    _, client = cluster
+    out = library / "out_interrupted"
+    proc = _start_batch(library, out, client.scheduler.address)
+    try:
+        _wait_for_entries(out, 3, proc)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 1
+    assert stderr.startswith("rtedit: error: interrupted: ") and "Traceback" not in stderr, stderr
+    assert "run the same command again to resume" in stderr
+    recorded = len(manifest_entries(out))
+    assert 3 <= recorded < 20
+    proc = rtedit("batch", "transfer", library / "lib", "--style", library / "sneak.bvh", *SETTINGS, "--seed",
+                  BATCH_SEED, "-o", out, "--scheduler", client.scheduler.address)
+    assert f"{recorded} unchanged" in proc.stdout and "0 failed" in proc.stdout
+    assert len(manifest_entries(out)) == 20
+    assert max(difference_in_heights(ref / rel, out / rel) for rel in _clips(library / "lib")) < TOLERANCE
+
+
+def test_include_exclude_choose_clips_by_name(library, tmp_path):
+    out = tmp_path / "walks"
+    rtedit("batch", "transfer", library / "lib", "--style", library / "sneak.bvh", "-k", "3", "--include", "*walk*",
+           "--exclude", "walk_0002.bvh", "-o", out, "--workers", "1")
+    walks = [rel for rel in _clips(library / "lib") if "walk" in rel and not rel.endswith("walk_0002.bvh")]
+    assert walks and sorted(manifest_entries(out)) == walks
+
+
+def test_outputs_that_collide_or_replace_inputs_are_refused_before_any_work(library, tmp_path):
+    lib = tmp_path / "cased"
+    lib.mkdir()
+    shutil.copy(library / "sneak.bvh", lib / "Walk.bvh")
+    shutil.copy(library / "sneak.bvh", lib / "walk.bvh")
+    proc = rtedit("batch", "transfer", lib, "--style", library / "sneak.bvh", "-o", tmp_path / "o", check=False)
+    assert proc.returncode == 1 and proc.stderr.count("\n") == 1 and "would both write" in proc.stderr
+    assert not list((tmp_path / "o").iterdir())
+    proc = rtedit("batch", "transfer", library / "lib", "--style", library / "sneak.bvh", "-o", library / "lib",
+                  check=False)
+    assert proc.returncode == 1 and "would replace an input" in proc.stderr and "Traceback" not in proc.stderr
+    proc = rtedit("batch", "transfer", library / "lib", "--style", tmp_path / "none.bvh", "-o", tmp_path / "o",
+                  check=False)
+    assert proc.returncode == 1 and proc.stderr.count("\n") == 1 and "none.bvh" in proc.stderr
+
+
+def test_a_style_learned_on_one_skeleton_goes_to_clips_of_another_through_the_roles(mocap, tmp_path):
+    neutral, style = clip_path(mocap, "xia/neutral_01_000.bvh"), clip_path(mocap, "xia/strutting_01_000.bvh")
+    bandai = clip_path(mocap, "bandai/dataset-1_walk_normal_001.bvh")
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    shutil.copy(bandai, lib / bandai.name)
+    (lib / "stick.bvh").write_text(STICK)
+    out = tmp_path / "out"
+    proc = rtedit("batch", "transfer", lib, "--style", style, "--style-neutral", neutral, "-o", out, "--workers", "2",
+                  check=False)
+    assert proc.returncode == 1
+    assert proc.stderr.splitlines() == [proc.stderr.strip()]
+    assert proc.stderr.startswith(f"rtedit: error: {lib / 'stick.bvh'}: cannot find the joint for role")
+    entries = manifest_entries(out)
+    assert entries["stick.bvh"]["status"] == "failed" and not (out / "stick.bvh").exists()
+    single_runs([["transfer", lib / bandai.name, style, "--style-neutral", neutral, "-o", tmp_path / "single.bvh"]],
+                tmp_path)
+    assert difference_in_heights(tmp_path / "single.bvh", out / bandai.name) < TOLERANCE
+
+
+STICK = """HIERARCHY
+ROOT a
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
+  JOINT b
+  {
+    OFFSET 0 10 0
+    CHANNELS 3 Zrotation Yrotation Xrotation
+    End Site
+    {
+      OFFSET 0 10 0
+    }
+  }
+}
+MOTION
+Frames: 3
+Frame Time: 0.033333
+0 0 0 0 0 0 0 0 0
+0 0 1 0 0 0 0 0 0
+0 0 2 0 0 0 0 0 0
+"""
