@@ -26,12 +26,33 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for register in commands.REGISTRY:
         register(sub)
+    for command in sub.choices.values():
+        _add_units_option(command)
     return parser
+
+
+def _add_units_option(p) -> None:
+    """``--units`` on every command: the length unit of every input (BVH states none; it is guessed)."""
+    p.add_argument("--units", metavar="UNIT", default=None,
+                   help="length unit of the inputs: m, cm, mm, in, ft or a multiple ('5.64 cm'); "
+                        "default: as the file states, a BVH's guessed from the body's height")
 
 
 def _version() -> str:
     from rtedit import __version__
     return __version__
+
+
+def _units(args):
+    """The ``--units`` given (:func:`rtedit.io.stated_units`); a string that names no unit is a usage error."""
+    from rtedit.errors import MotionError
+    from rtedit.io import stated_units
+    from rtedit.motion.units import check_units
+    units = getattr(args, "units", None)
+    try:
+        return stated_units(None if units is None else check_units(units))
+    except MotionError as e:
+        raise UsageError(str(e)) from None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,7 +63,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command is None:
             parser.print_help(sys.stderr)
             return 2
-        return int(args.run(args) or 0)
+        with _units(args):
+            return int(args.run(args) or 0)
     except UsageError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2

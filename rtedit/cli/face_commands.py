@@ -17,8 +17,9 @@ import numpy as np
 from rtedit.cli import numbers
 from rtedit.cli.output import print_json
 from rtedit.errors import RteditError
+from rtedit.io import USD
 
-MARKER_SUFFIXES = (".c3d", ".trc", ".npz")
+MARKER_SUFFIXES = (".c3d", ".trc", ".npz", *USD)
 
 
 def add_stable_option(p) -> None:

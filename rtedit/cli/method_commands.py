@@ -13,6 +13,7 @@ from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json, print_warnings
 from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
+from rtedit.io import USD
 from rtedit.motion.representations import REPRESENTATIONS
 
 
@@ -227,7 +228,7 @@ def run_transfer(args) -> int:
         raise RteditError("--amount and --mix say the same (--mix P is --amount P/100): give one")
     amount = args.mix if args.mix is not None else 1.0 if args.amount is None else args.amount
     if Path(args.output).suffix.lower() not in (".bvh", ".ply") + face_commands.MARKER_SUFFIXES:
-        raise RteditError(f"{args.output}: the transfer writes a .bvh file (or .c3d, .trc, .npz for markers, "
+        raise RteditError(f"{args.output}: the transfer writes a .bvh or .usd file (or .c3d, .trc, .npz for markers, "
                           ".npz or .ply for particles)")
     inputs = tuple(p for p in (args.base, args.style, args.style_neutral) if p)
     check_output(args.output, force=args.force, inputs=inputs + ((args.style_model,) if args.style_model else ()))
@@ -243,8 +244,8 @@ def run_transfer(args) -> int:
         return particle_commands.run_particle_transfer(args, data, inputs, spec)
     if face_commands.markers(data):
         return face_commands.run_face_transfer(args, data, inputs, spec)
-    if Path(args.output).suffix.lower() != ".bvh":
-        raise RteditError(f"{args.output}: the transfer writes a .bvh file")
+    if Path(args.output).suffix.lower() not in (".bvh", *USD):
+        raise RteditError(f"{args.output}: the transfer writes a .bvh or .usd file")
     if args.translate:
         raise RteditError("--translate is for marker takes (faces); a skeleton's style is replaced (6.8)")
     settings = settings_from_args(args, ranges=(None, args.style_range) if args.style else (), transfer=spec)
@@ -399,8 +400,9 @@ def run_edit(args) -> int:
     from rtedit.io import save
     from rtedit.io.safe_write import check_output
     ext = Path(args.output).suffix.lower()
-    if ext not in (".bvh", ".npz", ".trc", ".c3d", ".ply"):
-        raise RteditError(f"{args.output}: write .bvh (skeletons), .npz, .trc or .c3d (points), .ply (particles)")
+    if ext not in (".bvh", ".npz", ".trc", ".c3d", ".ply", *USD):
+        raise RteditError(f"{args.output}: write .bvh (skeletons), .npz, .trc or .c3d (points), .ply (particles), "
+                          ".usd (any)")
     inputs = (args.file,) + ((args.model,) if args.model else ())
     check_output(args.output, force=args.force, inputs=inputs)
     ops = _parse_ops(args.ops, args.fade)

@@ -19,7 +19,8 @@ def describe(path: str, data) -> dict:
         info = {
             "path": path, "kind": "skeleton", "frames": data.n_frames, "fps": data.fps,
             "duration": data.duration, "joints": len(joints), "end_sites": int(sum(sk.end_sites)),
-            "channels": sk.n_channels, "units": "file units (BVH states none)",
+            "channels": sk.n_channels, "units": data.units,
+            "units_guessed": path.lower().endswith(".bvh") and data.units == _guess(data),
             "height": height(data),
             "rotation_orders": sorted({sk.rotation_order(j) for j in sk.body_joints if sk.rotation_order(j)}),
             "position_joints": [sk.names[j] for j in range(sk.n_joints) if sk.position_axes(j)],
@@ -54,6 +55,18 @@ def describe(path: str, data) -> dict:
         problems.append("fewer than two frames")
     info["problems"] = problems
     return info
+
+
+def _guess(motion: Motion) -> str:
+    from rtedit.motion.kinematics import height
+    from rtedit.motion.units import guess_units
+    return guess_units(height(motion))
+
+
+def _in_metres(info: dict) -> str:
+    from rtedit.motion.units import meters_per_unit
+    mpu = meters_per_unit(info["units"])
+    return "" if mpu is None else f" ({info['height'] * mpu:.2f} m)"
 
 
 def _particle_info(data: PointMotion) -> dict:
@@ -102,7 +115,9 @@ def format_description(info: dict) -> str:
         lines.append(f"  joints    {info['joints']} (+{info['end_sites']} End Sites), {info['channels']} channels")
         lines.append(f"  rotation  {', '.join(info['rotation_orders']) or 'none'}; "
                      f"position channels on {', '.join(info['position_joints']) or 'no joint'}")
-        lines.append(f"  height    {info['height']:.3f} {info['units']}")
+        lines.append(f"  height    {info['height']:.3f} units" + _in_metres(info))
+        lines.append(f"  units     {info['units']}" + (" (guessed from the body's height: BVH states none; "
+                                                       "--units sets it)" if info["units_guessed"] else ""))
         lines.extend(_role_lines(info))
     elif info["kind"] == "particles" and "particles" in info:
         alive = info["alive_per_frame"]

@@ -28,8 +28,8 @@ class UsdUnavailableError(OutputPathError):
     """USD was asked for and ``pxr`` is not installed."""
 
 
-def pxr():
-    """The ``pxr`` package's modules used here, imported on first use.
+def pxr(path=None):
+    """The ``pxr`` package's modules used here, imported on first use (``path``: the file it is for).
 
     Raises
     ------
@@ -39,7 +39,8 @@ def pxr():
     try:
         from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
     except ImportError:
-        raise UsdUnavailableError('USD files need usd-core: pip install -e ".[usd]"') from None
+        where = f"{path}: " if path is not None else ""
+        raise UsdUnavailableError(f'{where}USD files need usd-core: pip install -e ".[usd]"') from None
     return Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
 
 
@@ -89,7 +90,7 @@ def write_stage(path, fill, *, fps: float, n_frames: int, meters_per_unit: float
     suffix = Path(path).suffix.lower()
     if suffix not in SUFFIXES:
         raise OutputPathError(f"{path}: a USD file ends in {', '.join(SUFFIXES)}")
-    pxr()
+    pxr(path)
 
     def write(tmp: str):
         os.remove(tmp)  # USD makes the layer itself
@@ -102,7 +103,7 @@ def write_stage(path, fill, *, fps: float, n_frames: int, meters_per_unit: float
 
 def open_stage(path: str):
     """A stage read from ``path``; a file USD cannot read raises :class:`FileFormatError`."""
-    _, _, Usd, _, _, _ = pxr()
+    _, _, Usd, _, _, _ = pxr(path)
     from pxr import Tf
     try:
         stage = Usd.Stage.Open(os.fspath(path))

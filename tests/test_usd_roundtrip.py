@@ -1,0 +1,194 @@
+"""rtedit -> USD -> rtedit for every kind, USD's own validation, the units field and the refusals."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import clip_path
+from rtedit.io import load, save, stated_units
+from rtedit.io.usd_files import save_usd_side_by_side
+from rtedit.io.usd_mesh import write_mesh_usd
+from rtedit.io.usd_stage import validation_errors
+from rtedit.motion.kinematics import height, positions
+from rtedit.motion.units import guess_units, meters_per_unit
+from rtedit.synth import face_take, generate
+from rtedit.synth.explosion import explosion
+
+pxr = pytest.importorskip("pxr", reason='usd-core is not installed (pip install -e ".[usd]")')
+
+
+def _stage(path):
+    from pxr import Usd, UsdGeom
+    stage = Usd.Stage.Open(str(path))
+    return stage, UsdGeom
+
+
+@pytest.mark.parametrize("suffix", [".usda", ".usdc", ".usd"])
+def test_a_cmu_clip_comes_back_frame_for_frame(mocap, tmp_path, suffix):
+    m = load(clip_path(mocap, "cmu/35_01.bvh"))[1:121]
+    path = tmp_path / f"walk{suffix}"
+    save(m, path)
+    back = load(path)
+    assert back.skeleton.names == m.skeleton.names and back.skeleton.end_sites == m.skeleton.end_sites
+    assert back.n_frames == m.n_frames and back.fps == m.fps and back.units == m.units == "5.7 cm"
+    err = np.abs(positions(back) - positions(m)).max(axis=(1, 2)) / height(m)
+    assert err.max() < 1e-6, f"worst frame {err.argmax()}: {err.max():.3g} of the body height"
+    assert validation_errors(path) == []
+    stage, UsdGeom = _stage(path)
+    assert UsdGeom.GetStageUpAxis(stage) == "Y" and UsdGeom.GetStageMetersPerUnit(stage) == pytest.approx(0.057)
+    assert stage.GetTimeCodesPerSecond() == 120 and (stage.GetStartTimeCode(), stage.GetEndTimeCode()) == (0, 119)
+    assert stage.GetDefaultPrim().GetPath() == "/Root"
+
+
+def test_pxr_skinning_puts_the_joints_where_rtedit_puts_them(tmp_path):
+    """USD's own kinematics (UsdSkel) of the written animation equals rtedit's forward kinematics."""
+    from pxr import Usd, UsdSkel
+    m = generate("sneak", cycles=1)[:40]
+    path = tmp_path / "sneak.usdc"
+    save(m, path)
+    stage = Usd.Stage.Open(str(path))
+    query = UsdSkel.Cache().GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath("/Root/Figure/Skeleton")))
+    p = positions(m)
+    for f in range(m.n_frames):
+        usd = np.array(query.ComputeJointSkelTransforms(Usd.TimeCode(f)))[:, 3, :3]
+        assert np.abs(usd - p[f]).max() < 1e-6 * height(m), f"frame {f}"
+    capsules = stage.GetPrimAtPath("/Root/Figure/Capsules")
+    assert capsules.IsValid() and UsdSkel.BindingAPI(capsules).GetSkeletonRel().GetTargets()
+
+
+def test_particles_come_back_with_births_ids_and_temperature(tmp_path):
+    p = explosion(1500, frames=30)
+    assert p.alive is not None and not p.alive[0].all()  # some are born mid-sequence
+    path = tmp_path / "boom.usdc"
+    save(p, path)
+    back = load(path)
+    size = np.ptp(p.positions.reshape(-1, 3), axis=0).max()
+    assert back.kind == "particles" and back.units == "m" and back.fps == p.fps
+    assert np.array_equal(back.ids, p.ids) and np.array_equal(back.alive_mask, p.alive_mask)
+    err = np.abs(back.positions - p.positions).max(axis=(1, 2)) / size
+    assert err.max() < 1e-6, f"worst frame {err.argmax()}: {err.max():.3g} of the cloud's size"
+    for name in p.attributes:
+        assert np.abs(back.attributes[name] - p.attributes[name]).max() <= 1e-6 * np.abs(p.attributes[name]).max()
+    assert validation_errors(path) == []
+    stage, UsdGeom = _stage(path)
+    cloud = UsdGeom.Points(stage.GetPrimAtPath("/Root/Particles"))
+    assert len(cloud.GetPointsAttr().Get(0)) == int(p.alive_mask[0].sum())  # only the living
+    colours = np.array(UsdGeom.PrimvarsAPI(cloud).GetPrimvar("displayColor").Get(29))
+    from rtedit.motion.temperature_ramp import temperature_colours, temperature_range
+    cold, hot = temperature_range(p.attributes["temperature"], p.alive_mask)
+    want = temperature_colours(p.attributes["temperature"][29][p.alive_mask[29]], hot=hot, cold=cold)[:, :3]
+    assert np.abs(colours - want).max() < 1e-6
+
+
+def test_markers_come_back_with_names_and_regions(tmp_path):
+    take = face_take("sad", duration=0.5, seed=3).markers
+    path = tmp_path / "markers.usda"
+    save(take, path)
+    back = load(path)
+    assert back.kind == "markers" and back.names == take.names and back.regions == take.regions
+    assert back.units == "cm"
+    size = np.ptp(take.positions.reshape(-1, 3), axis=0).max()
+    assert np.nanmax(np.abs(back.positions - take.positions)) < 1e-6 * size
+    assert validation_errors(path) == []
+
+
+def _face(n_frames=12):
+    from rtedit.face.ict import load_default_face
+    face = load_default_face()
+    take = face_take("happy", duration=0.5, seed=2)
+    weights = take.weights[:n_frames]
+    vertices = np.stack([face.deform(w) for w in weights])
+    return face, weights, vertices
+
+
+def test_a_face_mesh_cache_comes_back(tmp_path):
+    from rtedit.face.rig import vertex_normals
+    face, _, vertices = _face()
+    normals = np.stack([vertex_normals(v, face.quads) for v in vertices])
+    path = tmp_path / "face.usdc"
+    write_mesh_usd(path, vertices, face.quads, fps=120, units=face.units, normals=normals)
+    back = load(path)
+    size = np.ptp(vertices.reshape(-1, 3), axis=0).max()
+    assert back.n_frames == len(vertices) and back.n_points == face.n_vertices
+    assert np.abs(back.positions - vertices).max() < 1e-6 * size
+    assert validation_errors(path) == []
+    stage, UsdGeom = _stage(path)
+    mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/Root/Face"))
+    assert np.abs(np.array(mesh.GetNormalsAttr().Get(5)) - normals[5]).max() < 1e-6
+
+
+def test_components_as_blend_shapes_come_back(tmp_path):
+    face, weights, vertices = _face()
+    used = np.flatnonzero(np.abs(weights).max(axis=0) > 0.05)[:6]  # a face's moving expressions as components
+    shapes = np.asarray(face.expression_deltas[used], dtype=np.float64)
+    path = tmp_path / "shapes.usda"
+    write_mesh_usd(path, face.vertices, face.quads, fps=120, units="cm", shapes=shapes, weights=weights[:, used],
+                   shape_names=[face.expression_names[i] for i in used])
+    back = load(path)
+    want = face.vertices + np.einsum("fk,kvc->fvc", weights[:, used], shapes)
+    size = np.ptp(face.vertices, axis=0).max()
+    assert back.n_frames == len(weights) and np.abs(back.positions - want).max() < 1e-6 * size
+    assert validation_errors(path) == []
+
+
+def test_component_motions_side_by_side_each_their_own_figure(tmp_path):
+    walks = [generate(style, cycles=1)[:30] for style in ("walk", "run", "sneak")]
+    path = tmp_path / "grid.usdc"
+    save_usd_side_by_side(walks, path, names=["C1", "C2", "C3"])
+    stage, UsdGeom = _stage(path)
+    roots = [stage.GetPrimAtPath(f"/Root/C{k}") for k in (1, 2, 3)]
+    assert all(r.IsValid() and r.GetTypeName() == "SkelRoot" for r in roots)
+    x = [UsdGeom.Xformable(r).ComputeLocalToWorldTransform(0).ExtractTranslation()[0] for r in roots]
+    assert x[0] == 0 and x[1] > height(walks[0]) * 0.5 and x[2] > x[1]
+    assert validation_errors(path) == []
+
+
+def test_units_are_guessed_from_the_body_and_set_by_the_caller(mocap, tmp_path):
+    assert load(clip_path(mocap, "bandai/dataset-1_walk_normal_001.bvh")).units == "cm"
+    assert load(clip_path(mocap, "xia/angry_13_000.bvh")).units == "6.2 cm"
+    assert guess_units(170.0) == "cm" and guess_units(1.7) == "m" and guess_units(1700) == "mm"
+    assert meters_per_unit("5.64 cm") == pytest.approx(0.0564)
+    with stated_units("2.54 cm"):
+        m = load(clip_path(mocap, "cmu/09_01.bvh"))
+    assert m.units == "2.54 cm"
+    save(m[:5], tmp_path / "m.npz")
+    assert load(tmp_path / "m.npz").units == "2.54 cm"
+    save(m[:5], tmp_path / "m.usda")
+    assert load(tmp_path / "m.usda").units == "in"  # the stage holds metres per unit: 0.0254
+
+
+def _cli(*args, block_pxr=False):
+    pre = "import sys; sys.modules['pxr'] = None; " if block_pxr else ""
+    code = pre + "from rtedit.cli import main; sys.exit(main(sys.argv[1:]))"
+    return subprocess.run([sys.executable, "-c", "import sys; " + code, *args], capture_output=True, text=True,
+                          timeout=60)
+
+
+def test_info_prints_the_units_and_units_sets_them(mocap):
+    clip = str(clip_path(mocap, "cmu/09_01.bvh"))
+    r = _cli("info", clip)
+    assert r.returncode == 0, r.stderr
+    assert "units     5.7 cm (guessed from the body's height" in r.stdout
+    r = _cli("info", "--units", "2.54 cm", clip)
+    assert r.returncode == 0 and "units     2.54 cm\n" in r.stdout, r.stdout + r.stderr
+    r = _cli("info", "--units", "furlongs", clip)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown unit 'furlongs'" in r.stderr
+
+
+def test_without_usd_core_one_line_says_what_to_install(mocap, tmp_path):
+    out = tmp_path / "walk.usd"
+    r = _cli("edit", str(clip_path(mocap, "cmu/09_01.bvh")), "-o", str(out), block_pxr=True)
+    assert r.returncode != 0 and r.stderr.count("\n") == 1, r.stderr
+    assert f'{out}: USD files need usd-core: pip install -e ".[usd]"' in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_a_broken_usd_file_is_one_line(tmp_path):
+    bad = tmp_path / "bad.usda"
+    bad.write_text("#usda 1.0\ndef Xform \"A\" {\n  double3 xformOp:translate = (1, 2\n")
+    r = _cli("info", str(bad))
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and str(bad) in r.stderr and "Traceback" not in r.stderr
