@@ -15,7 +15,7 @@ FIGURES = (("frames", "frames", "{:d}"), ("fps", "fps", "{:g}"), ("duration", "s
 STYLE = """
 body { font: 13px system-ui, sans-serif; margin: 16px; background: #f4f4f4; color: #222; }
 h1 { font-size: 18px; margin: 0 0 12px; }
-.sheet { display: grid; grid-template-columns: repeat(auto-fill, minmax(%(w)dpx, 1fr)); gap: 12px; }
+.sheet { display: grid; align-items: start; grid-template-columns: repeat(auto-fill, minmax(%(w)dpx, 1fr)); gap: 12px; }
 figure { margin: 0; background: #fff; border: 1px solid #ddd; border-radius: 4px; padding: 6px; }
 figure img { width: 100%%; height: auto; display: block; background: #ccc; }
 figcaption { margin-top: 4px; }

@@ -19,6 +19,8 @@ from typing import Callable, Iterable, Iterator
 from rtedit.errors import RteditError
 
 BLAS_THREADS = 1
+CONNECT_TIMEOUT = "5s"
+"""How long ``--scheduler`` tries to reach a scheduler that is already up."""
 WINDOW_PER_WORKER = 4
 """Tasks in flight per worker: enough to keep each busy, few enough that the client holds little."""
 
@@ -50,7 +52,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     from dask.distributed import Client, LocalCluster
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError) as e:
             raise RteditError(f"--scheduler {scheduler}: cannot connect ({e})") from None
         try:
