@@ -3,6 +3,7 @@
 // what is behind it (high opacity); drawn with blend (ONE, ONE_MINUS_SRC_ALPHA), no sorting.
 in vec4 v_color;
 in float v_cover;
+in float v_glow;
 uniform float intensity;       // one sprite's light and opacity at its centre
 out vec4 f_color;
 
@@ -12,5 +13,5 @@ void main() {
     if (r2 >= 1.0) discard;
     float falloff = exp(-4.0 * r2) * (1.0 - r2);  // near-Gaussian, zero at the rim
     float a = falloff * intensity * v_cover;
-    f_color = vec4(v_color.rgb * a, v_color.a * a);
+    f_color = vec4(v_color.rgb * a * mix(v_color.a, 1.0, v_glow), v_color.a * a);
 }

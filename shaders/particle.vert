@@ -15,8 +15,10 @@ uniform bool use_lifetimes;
 uniform float cold;
 uniform float hot;
 uniform sampler2D ramp;        // RAMP_SIZE x 1, rtedit.motion.temperature_ramp.ramp_table
+uniform vec2 glow;             // ramp positions where particles begin to glow and glow fully (GLOW)
 
 out vec4 v_color;              // ramp colour, and opacity
+out float v_glow;              // 0: smoke, composited over; 1: fire, its light added
 out float v_cover;             // the sprite's share of a pixel when it is smaller than one
 
 void main() {
@@ -36,5 +38,6 @@ void main() {
     float size = sprite_size * mix(smoke_growth, 1.0, s) * focal * viewport_height * 0.5 / max(clip.w, 1e-6);
     gl_PointSize = max(size, 1.0);
     v_cover = min(size * size, 1.0);
+    v_glow = smoothstep(glow.x, glow.y, s);
     v_color = texture(ramp, vec2((s * (RAMP_SIZE - 1) + 0.5) / RAMP_SIZE, 0.5));
 }

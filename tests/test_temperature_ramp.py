@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rtedit.errors import MotionError
-from rtedit.motion.temperature_ramp import (STOPS, ramp_table, temperature_colours,
+from rtedit.motion.temperature_ramp import (GLOW, STOPS, ramp_table, temperature_colours,
                                             temperature_range)
 
 
@@ -20,7 +20,6 @@ def test_hot_is_white_yellow_cold_is_grey_smoke_and_red_between():
     assert hot[0] == pytest.approx(1.0) and hot[1] > 0.95 and hot[2] > 0.8      # white-yellow
     assert abs(cold[0] - cold[1]) < 0.02 and abs(cold[1] - cold[2]) < 0.02     # grey
     assert mid[0] > 0.9 and mid[1] < 0.45 and mid[2] < 0.1                      # red-orange
-    assert cold[3] > hot[3]                                                     # smoke hides, fire glows
 
 
 def test_halfway_between_two_stops_is_their_mean():
@@ -53,3 +52,12 @@ def test_range_and_table():
     assert table.shape == (5, 4)
     np.testing.assert_allclose(table[0], STOPS[0, 1:], atol=1e-6)
     np.testing.assert_allclose(table[-1], STOPS[-1, 1:], atol=1e-6)
+
+
+def test_what_glows_is_fire_and_what_does_not_is_smoke():
+    assert 0.0 < GLOW[0] < GLOW[1] < 1.0
+    for s, r, g, b, _ in STOPS:
+        if s <= GLOW[0]:
+            assert max(r, g, b) - min(r, g, b) < 0.1       # greys
+        if s >= GLOW[1]:
+            assert r > g > b and r > 0.9                    # red, orange, yellow, white-yellow

@@ -7,9 +7,12 @@ and grey smoke once they no longer glow. The ramp is a handful of stops
 colours: the renderer uploads :func:`ramp_table` as a 1-D texture and USD
 export writes :func:`temperature_colours`.
 
-Alpha is opacity: how much a particle hides what lies behind it. Glowing
-fire is mostly light added to the scene (low opacity), cool smoke hides
-(high opacity), so one premultiplied blend draws both without sorting.
+Alpha is opacity: how much a particle hides what lies behind it.
+:data:`GLOW` says where on the ramp particles begin and finish glowing: a
+renderer composites smoke over what is behind it (its colour weighted by
+its opacity) and adds a glowing particle's whole colour as light (more
+than it hides, so fire brightens what is behind it and dense fire turns
+white), so one premultiplied blend draws both without sorting.
 
 Numpy only (numeric core).
 """
@@ -22,14 +25,16 @@ from rtedit.errors import MotionError
 
 # (position s, red, green, blue, opacity), s increasing from cold to hot.
 STOPS = np.array([
-    (0.00, 0.42, 0.41, 0.40, 0.55),   # grey smoke
-    (0.10, 0.27, 0.23, 0.21, 0.60),   # dark smoke, the last embers in it
-    (0.22, 0.55, 0.08, 0.02, 0.45),   # dark red
-    (0.40, 0.90, 0.20, 0.03, 0.30),   # red
-    (0.60, 1.00, 0.48, 0.07, 0.20),   # orange
-    (0.82, 1.00, 0.80, 0.32, 0.15),   # yellow
-    (1.00, 1.00, 0.97, 0.85, 0.12),   # white-yellow
+    (0.00, 0.52, 0.51, 0.50, 0.50),   # grey smoke
+    (0.12, 0.42, 0.36, 0.33, 0.50),   # brown-grey smoke, the last embers in it
+    (0.24, 0.62, 0.12, 0.04, 0.55),   # dark red
+    (0.42, 0.92, 0.22, 0.04, 0.60),   # red
+    (0.62, 1.00, 0.50, 0.08, 0.65),   # orange
+    (0.82, 1.00, 0.80, 0.32, 0.70),   # yellow
+    (1.00, 1.00, 0.97, 0.85, 0.75),   # white-yellow
 ], dtype=np.float64)
+
+GLOW = (0.12, 0.40)  # ramp positions where particles begin to glow and glow fully (smoke below)
 
 
 def ramp_position(temperature, *, hot: float, cold: float) -> np.ndarray:

@@ -27,13 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rtedit.motion.temperature_ramp import ramp_table
+from rtedit.motion.temperature_ramp import GLOW, ramp_table
 from rtedit.render.layers import Reconstruction
 
 RAMP_SIZE = 256
 SMOKE_GROWTH = 1.8   # a cold sprite's width, times a hot one's
-INTENSITY = 0.45     # a sprite's light and opacity at its centre
-SPRITE_SCALE = 6.0   # the default sprite's width, times the spacing of the particles (extent / sqrt(n))
+DEPTH = 6.0          # a sprite's light and opacity at its centre, times the particles along a line of sight
+SPRITE_SCALE = 1.0   # the default sprite's width, times the particles' mean spacing in their volume
 
 
 class ParticleReconstruction(Reconstruction):
@@ -58,10 +58,14 @@ class ParticleReconstruction(Reconstruction):
             basis[..., 3] = np.asarray(temperature, dtype=np.float64).T
             self.basis.write(basis.tobytes())
 
+    def set_temperature(self, temperature) -> None:
+        """Per-point temperatures (n_points,) added to the reconstructed ones, uploaded with the next ``frame``."""
+        self._frame_buf[:, 3] = temperature
+
     def set_frame(self, coeffs=None, root=None, frame=None, temperature=None) -> None:
         """As :meth:`Reconstruction.set_frame`; ``temperature`` (n_points,) goes with ``frame`` on the CPU path."""
         if temperature is not None:
-            self._frame_buf[:, 3] = temperature
+            self.set_temperature(temperature)
         super().set_frame(coeffs, root, frame)
 
 
@@ -79,6 +83,9 @@ class ParticleLayer:
         The temperatures drawn as grey smoke and as white-yellow.
     lifetimes : ndarray of shape (n_points, 2) or None
         First and last frame each particle is alive (``None``: always).
+    intensity : float
+        A sprite's light and opacity at its centre (default
+        :func:`sprite_intensity`).
     frame : float
         The frame drawn (set by the track each frame).
     label : str
@@ -89,8 +96,13 @@ class ParticleLayer:
     cold: float
     hot: float
     lifetimes: np.ndarray | None = None
+    intensity: float | None = None
     frame: float = 0.0
     label: str = ""
+
+    def __post_init__(self):
+        if self.intensity is None:
+            self.intensity = sprite_intensity(self.recon.n_points)
 
     def draw(self, renderer, vp: bytes, camera, viewport) -> None:
         """Draw the sprites (the renderer calls this for the layer)."""
@@ -110,13 +122,15 @@ class ParticleLayer:
         prog["focal"].value = float(1.0 / np.tan(np.radians(camera.fov) / 2))
         prog["frame"].value = float(self.frame)
         prog["cold"].value, prog["hot"].value = float(self.cold), float(self.hot)
-        prog["intensity"].value = INTENSITY
+        prog["intensity"].value = float(self.intensity)
         prog["ramp"].value = 0
+        prog["glow"].value = GLOW
         ctx.enable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
         ctx.blend_func = mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA
-        ctx.depth_mask = False
+        target = ctx.fbo  # depth is tested, not written (the bound framebuffer holds the mask)
+        target.depth_mask = False
         renderer._shared_vao("particles", prog).render(mgl.POINTS, vertices=self.recon.n_points)
-        ctx.depth_mask = True
+        target.depth_mask = True
         ctx.disable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
 
 
@@ -127,26 +141,38 @@ def _ramp_texture(ctx):
     return texture
 
 
-def lifetimes(alive) -> np.ndarray | None:
-    """First and last frame alive of each particle, shape (n_points, 2); ``None`` when all always are.
+def lifetimes(motion, rows: tuple) -> np.ndarray | None:
+    """First and last frame alive of each particle in ``rows`` of ``motion``, counted from ``rows[0]``.
 
-    A particle alive in frames that are not one run (born, gone, back) is
-    drawn from its first to its last.
+    Returns
+    -------
+    ndarray of shape (n_points, 2), or ``None`` when every particle is always alive
+        A particle never alive gets ``(inf, -inf)``.
     """
-    if alive is None:
+    if motion.alive is None:
         return None
-    alive = np.asarray(alive, dtype=bool)
-    if alive.all():
-        return None
-    n_frames = alive.shape[0]
-    first = np.argmax(alive, axis=0).astype(np.float64)
-    last = (n_frames - 1 - np.argmax(alive[::-1], axis=0)).astype(np.float64)
-    never = ~alive.any(axis=0)
-    first[never], last[never] = np.inf, -np.inf
-    return np.stack([first, last], axis=1)
+    birth, death = motion.lifetimes()
+    out = np.stack([birth - rows[0], death - rows[0]], axis=1).astype(np.float64)
+    out[birth < 0] = (np.inf, -np.inf)
+    return out
 
 
 def sprite_size(samples: np.ndarray) -> float:
-    """The default sprite width for particles at ``samples`` (frames, n, 3): :data:`SPRITE_SCALE` spacings."""
+    """The default sprite width for particles at ``samples`` (frames, n, 3).
+
+    :data:`SPRITE_SCALE` times their mean spacing if they filled the cube
+    of their extent, ``extent / n ** (1/3)``: neighbours' sprites overlap,
+    so a plume reads as a body of fire and smoke at any count.
+    """
     extent = float(np.ptp(samples.reshape(-1, 3), axis=0).max())
-    return SPRITE_SCALE * extent / max(60.0, 2.0 * samples.shape[1] ** 0.5)
+    return SPRITE_SCALE * extent / max(samples.shape[1], 1) ** (1.0 / 3.0)
+
+
+def sprite_intensity(n_points: int) -> float:
+    """A sprite's light and opacity at its centre for ``n_points`` particles of :func:`sprite_size`.
+
+    A line of sight through the plume meets about ``n ** (1/3)`` of them,
+    so their light adds up to about the same whatever their number: fire
+    stays fire, not a white blot, and smoke lets some light through.
+    """
+    return float(np.clip(DEPTH / max(n_points, 1) ** (1.0 / 3.0), 0.02, 0.8))

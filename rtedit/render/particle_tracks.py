@@ -7,6 +7,8 @@
   least-squares fit of each particle's recorded temperature on the model's
   sources (over the frames drawn). A component motion (Eq. 3) is then
   coloured by its own temperature, and an edit recolours what it moves.
+  With ``keep_residual`` the temperature's residual goes up with the
+  positions' each frame, so the view is the data, colours too.
 - :class:`ParticlePointsTrack` (CPU path): a particle file as recorded,
   its temperatures uploaded with the positions each frame.
 
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rtedit.decompose.particles import is_particles
 from rtedit.motion.temperature_ramp import temperature_range
 from rtedit.render.particle_layer import ParticleLayer, ParticleReconstruction, lifetimes, sprite_size
 from rtedit.render.tracks import ModelTrack, PointsTrack, _lerp_rows
@@ -25,8 +28,8 @@ UNKNOWN = 0.6  # ramp position of particles without a temperature (orange)
 
 
 def is_particle_model(model) -> bool:
-    from rtedit.decompose.particles import ParticleData
-    return isinstance(model.data_, ParticleData)
+    """Whether ``model`` was fitted on particles."""
+    return is_particles(model.data_.reference)
 
 
 def _shown(motion, rows: tuple):
@@ -48,8 +51,8 @@ def temperature_basis(model, rows: tuple) -> np.ndarray | None:
     least-squares fit of the recorded temperature on ``[1, u(t)]``.
     """
     fd = model.data_
-    n = fd.n_particles
-    if "temperature" in fd.attribute_names:
+    n = fd.reference.n_points
+    if "temperature" in getattr(fd, "attribute_names", ()):
         j = fd.attribute_names.index("temperature")
         cols = slice(3 * n + j * n, 3 * n + (j + 1) * n)
         scale = fd.attribute_scales[j]
@@ -72,12 +75,17 @@ class ParticleModelTrack(ModelTrack):
             basis = np.zeros((mean.shape[0], self.k + 1))
             basis[:, 0] = UNKNOWN
         cold, hot = _range(temperature, alive)
+        self.temperature_residual = None  # with the positions' residual, the temperature's: the view is the data
+        if self.residual is not None and temperature is not None:
+            self.temperature_residual = temperature - basis[:, 0] - self.model.sources_[slice(*self.rows)] @ basis[:, 1:].T
         recon = ParticleReconstruction(ctx, mean, mixing, basis, per_frame=self.residual is not None)
         size = sprite_size(samples) if point_size is None else point_size
-        return ParticleLayer(recon, size, cold, hot, lifetimes(alive), label=label)
+        return ParticleLayer(recon, size, cold, hot, lifetimes(self.model.data_.reference, self.rows), label=label)
 
     def set_frame(self, t: float) -> None:
         self.layer.frame = t
+        if self.temperature_residual is not None:
+            self.layer.recon.set_temperature(_lerp_rows(self.temperature_residual, t))
         super().set_frame(t)
 
 
@@ -91,7 +99,7 @@ class ParticlePointsTrack(PointsTrack):
             else np.nan_to_num(temperature, nan=cold)
         recon = ParticleReconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
         size = sprite_size(self.points) if point_size is None else point_size
-        return ParticleLayer(recon, size, cold, hot, lifetimes(alive), label=label)
+        return ParticleLayer(recon, size, cold, hot, lifetimes(points, (0, points.n_frames)), label=label)
 
     def set_frame(self, t: float) -> None:
         self.layer.frame = t
