@@ -15,6 +15,7 @@ import pytest
 
 from batch_runs import BLAS_ENV, difference_in_heights, manifest_entries, rtedit, single_runs
 from conftest import clip_path
+from test_roles import SNAKE  # a skeleton without legs: no roles to match
 
 TOLERANCE = 1e-9  # of body height
 SETTINGS = ("-k", "5", "--amount", "0.8")
@@ -120,23 +121,33 @@ def _wait_for_entries(out: Path, n: int, proc, timeout: float = 30) -> int:
     raise AssertionError(f"the batch did not record {n} clips in time (exit {proc.poll()})")
 
 
+def _run_and_act(library, out, client, after: int, act) -> tuple:
+    """Start the batch on the test's cluster, ``act(proc)`` once ``after`` clips are recorded, and wait for
+    it: (exit status, stdout, stderr, clips recorded when the test acted)."""
+    proc = _start_batch(library, out, client.scheduler.address)
+    try:
+        recorded = _wait_for_entries(out, after, proc)
+        act(proc)
+        stdout, stderr = proc.communicate(timeout=50)
+    finally:
+        proc.kill()
+    return proc.returncode, stdout, stderr, recorded
+
+
 def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, first_run, cluster):
     _, _, ref = first_run
     _, client = cluster
     out = library / "out_killed"
-    proc = _start_batch(library, out, client.scheduler.address)
-    try:
-        done_at_kill = _wait_for_entries(out, 2, proc)
-        busy = {w: tasks for w, tasks in client.processing().items() if tasks}
+
+    def kill_a_busy_worker(_):
+        busy = [w for w, tasks in client.processing().items() if tasks]
         assert busy, "no worker was running a task when the test meant to kill one"
-        victim = next(iter(busy))
-        pid = client.run(os.getpid, workers=[victim])[victim]
+        pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
         os.kill(pid, signal.SIGKILL)
-        stdout, stderr = proc.communicate(timeout=50)
-    finally:
-        proc.kill()
-    assert done_at_kill < 20, "the batch was over before the kill"
-    assert proc.returncode == 0, stderr
+
+    status, stdout, stderr, recorded = _run_and_act(library, out, client, 2, kill_a_busy_worker)
+    assert recorded < 20, "the batch was over before the kill"
+    assert status == 0, stderr
     assert "20 given the style, 0 failed" in stdout
     entries = manifest_entries(out)
     assert all(e["status"] == "done" for e in entries.values()) and len(entries) == 20
@@ -149,14 +160,8 @@ def test_ctrl_c_stops_cleanly_and_the_next_run_resumes(library, first_run, clust
     _, _, ref = first_run
     _, client = cluster
     out = library / "out_interrupted"
-    proc = _start_batch(library, out, client.scheduler.address)
-    try:
-        _wait_for_entries(out, 3, proc)
-        proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=30)
-    finally:
-        proc.kill()
-    assert proc.returncode == 1
+    status, _, stderr, _ = _run_and_act(library, out, client, 3, lambda proc: proc.send_signal(signal.SIGINT))
+    assert status == 1
     assert stderr.startswith("rtedit: error: interrupted: ") and "Traceback" not in stderr, stderr
     assert "run the same command again to resume" in stderr
     recorded = len(manifest_entries(out))
@@ -198,7 +203,7 @@ def test_a_style_learned_on_one_skeleton_goes_to_clips_of_another_through_the_ro
     lib = tmp_path / "lib"
     lib.mkdir()
     shutil.copy(bandai, lib / bandai.name)
-    (lib / "stick.bvh").write_text(STICK)
+    (lib / "stick.bvh").write_text(SNAKE + "\n".join(f"{i} 0 0 0 0 0 0 0 0 0 0 0" for i in range(40)) + "\n")
     out = tmp_path / "out"
     proc = rtedit("batch", "transfer", lib, "--style", style, "--style-neutral", neutral, "-o", out, "--workers", "2",
                   check=False)
@@ -211,26 +216,3 @@ def test_a_style_learned_on_one_skeleton_goes_to_clips_of_another_through_the_ro
                 tmp_path)
     assert difference_in_heights(tmp_path / "single.bvh", out / bandai.name) < TOLERANCE
 
-
-STICK = """HIERARCHY
-ROOT a
-{
-  OFFSET 0 0 0
-  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
-  JOINT b
-  {
-    OFFSET 0 10 0
-    CHANNELS 3 Zrotation Yrotation Xrotation
-    End Site
-    {
-      OFFSET 0 10 0
-    }
-  }
-}
-MOTION
-Frames: 3
-Frame Time: 0.033333
-0 0 0 0 0 0 0 0 0
-0 0 1 0 0 0 0 0 0
-0 0 2 0 0 0 0 0 0
-"""
