@@ -55,6 +55,9 @@ def add_render(sub) -> None:
     p.add_argument("--overlay", action="store_true", help="draw several motions on top of each other")
     p.add_argument("--frame-overlay", action="store_true",
                    help="draw the frame number and time in the bottom-left corner")
+    p.add_argument("--trails", action="store_true",
+                   help="particles: the trajectories of some of them and the path of the plume's top, over the "
+                        "sprites (give the original and the edited explosion to see them side by side)")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
     face = p.add_argument_group("faces (marker files and marker models)")
@@ -154,10 +157,14 @@ def run_render(args) -> int:
         raise RteditError(f"--size {size[0]}x{size[1]}: MP4 (H.264, yuv420p) needs even width and height")
     check_output(args.output, force=args.force, inputs=tuple(args.inputs))
     items, labels, model = _load(args.inputs, args.k, args.seed, args.components, joint_map_from_args(args))
+    from rtedit.decompose.particles import is_particles
     from rtedit.render.compose import FrameRenderer
     from rtedit.render.context import headless_context
     from rtedit.render.views import component_grid, motions_view
     rig = _face_rig(args, items, model)
+    if args.trails and (args.components or not items or not all(is_particles(d) for d in items)):
+        raise RteditError("--trails draws particle files' trajectories: give particle files (NPZ or PLY "
+                          "sequences), without --components")
     ctx = headless_context()
     ground = not args.no_ground
     if rig is not None:
@@ -168,7 +175,7 @@ def run_render(args) -> int:
         views = component_grid(ctx, model, size, camera=args.camera, up=args.up, ground=ground)
     else:
         views = motions_view(ctx, items, size, labels=labels, camera=args.camera, up=args.up, ground=ground,
-                             follow=not args.fixed_camera, overlay=args.overlay)
+                             follow=not args.fixed_camera, overlay=args.overlay, trails=args.trails)
     for v in views:
         v.follow = v.follow and not args.fixed_camera
     frames = views[0].tracks[0]

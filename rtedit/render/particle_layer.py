@@ -18,7 +18,9 @@ A :class:`ParticleLayer` draws one point sprite per particle with
 - premultiplied blending without sorting: glowing fire adds light, smoke
   hides what is behind it; depth is tested, not written;
 - particles are drawn only between their first and last frame alive
-  (one upload of two numbers each, made once).
+  (one upload of two numbers each, made once);
+- with :attr:`ParticleLayer.show_trails`, trajectories and the plume's
+  top (:mod:`~rtedit.render.particle_trails`) over the sprites.
 """
 
 from __future__ import annotations
@@ -28,7 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from rtedit.motion.temperature_ramp import GLOW, ramp_table
+from rtedit.render import particle_trails
 from rtedit.render.layers import Reconstruction
+from rtedit.render.particle_trails import Trails
 
 RAMP_SIZE = 256
 SMOKE_GROWTH = 1.8   # a cold sprite's width, times a hot one's
@@ -86,6 +90,9 @@ class ParticleLayer:
     intensity : float
         A sprite's light and opacity at its centre (default
         :func:`sprite_intensity`).
+    show_trails : bool
+        Draw :attr:`trails` (the track keeps them up to date while shown).
+    trails : Trails or None
     frame : float
         The frame drawn (set by the track each frame).
     label : str
@@ -97,6 +104,8 @@ class ParticleLayer:
     hot: float
     lifetimes: np.ndarray | None = None
     intensity: float | None = None
+    show_trails: bool = False
+    trails: Trails | None = None
     frame: float = 0.0
     label: str = ""
 
@@ -130,8 +139,10 @@ class ParticleLayer:
         target = ctx.fbo  # depth is tested, not written (the bound framebuffer holds the mask)
         target.depth_mask = False
         renderer._shared_vao("particles", prog).render(mgl.POINTS, vertices=self.recon.n_points)
-        target.depth_mask = True
         ctx.disable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
+        if self.show_trails and self.trails is not None:
+            particle_trails.draw(renderer, self.trails, self, self.recon.world, vp, self.frame)
+        target.depth_mask = True
 
 
 def _ramp_texture(ctx):

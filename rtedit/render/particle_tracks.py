@@ -22,6 +22,7 @@ import numpy as np
 from rtedit.decompose.particles import is_particles
 from rtedit.motion.temperature_ramp import temperature_range
 from rtedit.render.particle_layer import ParticleLayer, ParticleReconstruction, lifetimes, sprite_size
+from rtedit.render.particle_trails import Trails, followed_particles, top_sets
 from rtedit.render.tracks import ModelTrack, PointsTrack, _lerp_rows
 
 UNKNOWN = 0.6  # ramp position of particles without a temperature (orange)
@@ -65,8 +66,14 @@ def temperature_basis(model, rows: tuple) -> np.ndarray | None:
     return (np.linalg.pinv(design) @ temperature).T
 
 
+def _births(layer: ParticleLayer, followed: np.ndarray) -> np.ndarray:
+    return np.zeros(followed.size) if layer.lifetimes is None else layer.lifetimes[followed, 0]
+
+
 class ParticleModelTrack(ModelTrack):
     """A model of particles through the GPU path, as sprites (see :class:`~rtedit.render.tracks.ModelTrack`)."""
+
+    _trails_key = None
 
     def _point_layer(self, ctx, mean, mixing, samples, point_size, label):
         temperature, alive = _shown(self.model.data_.reference, self.rows)
@@ -84,9 +91,32 @@ class ParticleModelTrack(ModelTrack):
 
     def set_frame(self, t: float) -> None:
         self.layer.frame = t
+        if self.layer.show_trails:
+            self._update_trails()
         if self.temperature_residual is not None:
             self.layer.recon.set_temperature(_lerp_rows(self.temperature_residual, t))
         super().set_frame(t)
+
+    def _update_trails(self) -> None:
+        """The trails for the coefficients as they are now (the followed particles and the top, linear in them)."""
+        key = (self.weights.tobytes(), self.offsets.tobytes(), self.mask.tobytes())
+        if self.layer.trails is not None and key == self._trails_key:
+            return
+        if self.layer.trails is None:
+            ref, rows = self.model.data_.reference, slice(*self.rows)
+            positions, alive = ref.positions[rows], None if ref.alive is None else ref.alive[rows]
+            followed, tops = followed_particles(positions, alive), top_sets(positions, alive)
+            mean, mixing = self._flat
+            mean, mixing = mean.reshape(-1, 3), mixing.reshape(-1, 3, self.k)
+            self._trails_basis = (mean[followed], mixing[followed], mean[tops].mean(axis=1),
+                                  mixing[tops].mean(axis=1), _births(self.layer, followed))
+        self._trails_key = key
+        mean, mixing, top_mean, top_mixing, births = self._trails_basis
+        c = self.mask * (self.weights * self.sources + self.offsets)
+        paths = mean[None] + np.einsum("mdk,fk->fmd", mixing, c)
+        top = top_mean + np.einsum("fdk,fk->fd", top_mixing, c)
+        version = 0 if self.layer.trails is None else self.layer.trails.version + 1
+        self.layer.trails = Trails(paths, top, births, version)
 
 
 class ParticlePointsTrack(PointsTrack):
@@ -94,6 +124,7 @@ class ParticlePointsTrack(PointsTrack):
 
     def _point_layer(self, ctx, points, point_size, label):
         temperature, alive = _shown(points, (0, points.n_frames))
+        self.alive = alive
         cold, hot = _range(temperature, alive)
         self.temperature = np.full((points.n_frames, points.n_points), UNKNOWN) if temperature is None \
             else np.nan_to_num(temperature, nan=cold)
@@ -103,4 +134,8 @@ class ParticlePointsTrack(PointsTrack):
 
     def set_frame(self, t: float) -> None:
         self.layer.frame = t
+        if self.layer.show_trails and self.layer.trails is None:
+            followed, tops = followed_particles(self.points, self.alive), top_sets(self.points, self.alive)
+            self.layer.trails = Trails(self.points[:, followed], self.points[np.arange(self.n_frames)[:, None], tops]
+                                       .mean(axis=1), _births(self.layer, followed))
         self.layer.recon.set_frame(frame=_lerp_rows(self._uploaded, t), temperature=_lerp_rows(self.temperature, t))

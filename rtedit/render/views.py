@@ -26,16 +26,21 @@ def model_track(ctx, model, **kwargs):
 
 
 def motions_view(ctx, items: list, size: tuple[int, int], *, labels=None, camera: dict | None = None,
-                 up: str = "y", ground: bool = True, follow: bool = True, overlay: bool = False) -> list[View]:
+                 up: str = "y", ground: bool = True, follow: bool = True, overlay: bool = False,
+                 trails: bool = False) -> list[View]:
     """One view of one or more motions, labelled: each in its own lane, or overlaid where they are.
 
     The lanes (:func:`~rtedit.render.compose.lane_offsets`) run left to right
     as the camera sees them: A, B, then a result, in their colours
-    (``COLOURS``: base, style, result).
+    (``COLOURS``: base, style, result). ``trails``: particles' trajectories
+    and their plume's top (:mod:`~rtedit.render.particle_trails`).
     """
     labels = labels or [""] * len(items)
     tracks = [track_for(ctx, d, label=l, color=COLOURS[i % len(COLOURS)], up=up)
               for i, (d, l) in enumerate(zip(items, labels))]
+    for tr in tracks:
+        if isinstance(tr, ParticlePointsTrack):
+            tr.layer.show_trails = trails
     camera = camera or {}
     if not overlay:
         arrange_in_lanes(tracks, camera_angles(camera.get("preset", "three-quarter"), camera.get("yaw"))[0])
