@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import REPO, clip_path, require
+
 from rtedit.io import load, save
 from rtedit.io.usd_mesh import write_mesh_usd
 from rtedit.motion.kinematics import height, positions
@@ -36,7 +36,7 @@ def _blender(script: str, *args, timeout=120) -> str:
     require(BLENDER_PYTHON.exists(), f"Blender's Python not found at {BLENDER_PYTHON} "
             "(python -m venv .venv-blender && .venv-blender/bin/pip install bpy==5.0.1)")
     r = subprocess.run([str(BLENDER_PYTHON), str(HERE / script), *map(str, args)], capture_output=True, text=True,
-                       timeout=timeout)
+                       timeout=timeout, check=False)
     assert r.returncode == 0, r.stderr[-2000:]
     return r.stdout + r.stderr
 

@@ -7,8 +7,8 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import clip_path
+
 from rtedit.io import load, save, stated_units
 from rtedit.io.usd_files import save_usd_side_by_side
 from rtedit.io.usd_mesh import write_mesh_usd
@@ -77,11 +77,12 @@ def test_particles_come_back_with_births_ids_and_temperature(tmp_path):
     stage, UsdGeom = _stage(path)
     cloud = UsdGeom.Points(stage.GetPrimAtPath("/Root/Particles"))
     assert len(cloud.GetPointsAttr().Get(0)) == int(p.alive_mask[0].sum())  # only the living
-    colours = np.array(UsdGeom.PrimvarsAPI(cloud).GetPrimvar("displayColor").Get(29))
     from rtedit.motion.temperature_ramp import temperature_colours, temperature_range
     cold, hot = temperature_range(p.attributes["temperature"], p.alive_mask)
-    want = temperature_colours(p.attributes["temperature"][29][p.alive_mask[29]], hot=hot, cold=cold)[:, :3]
-    assert np.abs(colours - want).max() < 1e-6
+    for f in (0, 29):
+        colours = np.array(UsdGeom.PrimvarsAPI(cloud).GetPrimvar("displayColor").ComputeFlattened(f))
+        want = temperature_colours(p.attributes["temperature"][f][p.alive_mask[f]], hot=hot, cold=cold)[:, :3]
+        assert colours.shape == want.shape and np.abs(colours - want).max() < 0.01  # the nearest of 256 entries
 
 
 def test_markers_come_back_with_names_and_regions(tmp_path):
@@ -122,7 +123,7 @@ def test_a_face_mesh_cache_comes_back(tmp_path):
 
 
 def test_components_as_blend_shapes_come_back(tmp_path):
-    face, weights, vertices = _face()
+    face, weights, _ = _face()
     used = np.flatnonzero(np.abs(weights).max(axis=0) > 0.05)[:6]  # a face's moving expressions as components
     shapes = np.asarray(face.expression_deltas[used], dtype=np.float64)
     path = tmp_path / "shapes.usda"
@@ -165,7 +166,7 @@ def _cli(*args, block_pxr=False):
     pre = "import sys; sys.modules['pxr'] = None; " if block_pxr else ""
     code = pre + "from rtedit.cli import main; sys.exit(main(sys.argv[1:]))"
     return subprocess.run([sys.executable, "-c", "import sys; " + code, *args], capture_output=True, text=True,
-                          timeout=60)
+                          timeout=60, check=False)
 
 
 def test_info_prints_the_units_and_units_sets_them(mocap):

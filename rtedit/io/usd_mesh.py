@@ -15,8 +15,18 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.errors import FileFormatError
-from rtedit.io.usd_stage import (ROOT, pxr, stage_meters, stage_rate, stage_units, to_rtedit, transformed,
-                                 units_from_meters, write_stage)
+from rtedit.io.usd_stage import (
+    ROOT,
+    pxr,
+    stage_meters,
+    stage_rate,
+    stage_units,
+    time_samples,
+    to_rtedit,
+    transformed,
+    units_from_meters,
+    write_stage,
+)
 from rtedit.motion.point_motion import PointMotion
 
 FACE = f"{ROOT}/Face"
@@ -77,11 +87,12 @@ def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names) ->
         mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
         p32 = np.ascontiguousarray(points, dtype=np.float32)
         n32 = None if normals is None else np.ascontiguousarray(normals, dtype=np.float32)
-        for f in range(len(p32)):
-            pts.Set(Vt.Vec3fArray.FromNumpy(p32[f]), f)
-            ext.Set(_extent(p32[f]), f)
-            if n32 is not None:
-                nrm.Set(Vt.Vec3fArray.FromNumpy(n32[f]), f)
+        with time_samples(stage) as put:
+            for f in range(len(p32)):
+                put(pts, f, Vt.Vec3fArray.FromNumpy(p32[f]))
+                put(ext, f, _extent(p32[f]))
+                if n32 is not None:
+                    put(nrm, f, Vt.Vec3fArray.FromNumpy(n32[f]))
         return
     pts.Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(points, dtype=np.float32)))
     reach = np.abs(shapes).max(axis=1).sum(axis=0) * np.abs(weights).max(initial=0.0)
@@ -104,8 +115,9 @@ def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names) ->
     anim.CreateBlendShapesAttr(Vt.TokenArray(names))
     w_attr = anim.CreateBlendShapeWeightsAttr()
     w32 = np.ascontiguousarray(weights, dtype=np.float32)
-    for f in range(len(w32)):
-        w_attr.Set(Vt.FloatArray.FromNumpy(w32[f]), f)
+    with time_samples(stage) as put:
+        for f in range(len(w32)):
+            put(w_attr, f, Vt.FloatArray.FromNumpy(w32[f]))
     UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
     binding = UsdSkel.BindingAPI.Apply(mesh.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skel.GetPath()])

@@ -6,8 +6,11 @@ not gaps, each with its ``ids`` entry, so a point cache importer sees the
 count change where particles are born and die. Every per-point attribute
 (``temperature``, ``age``) is a ``vertex`` primvar of the same name;
 ``displayColor`` is the renderer's temperature ramp
-(:mod:`rtedit.motion.temperature_ramp`) over the whole sequence's range,
-``widths`` a constant :data:`WIDTH` of the data's size.
+(:mod:`rtedit.motion.temperature_ramp`) over the whole sequence's range, as
+an indexed primvar: the ramp's table of :data:`RAMP_SIZE` colours once and
+per point, per frame, the entry nearest its temperature (the renderer looks
+the same table up as a texture); ``widths`` a constant :data:`WIDTH` of the
+data's size.
 
 Read back, the ids seen in any frame are the points, in the order of their
 first appearance; a point's frames without it are filled as the particles
@@ -21,11 +24,20 @@ import json
 import numpy as np
 
 from rtedit.errors import FileFormatError
-from rtedit.io.usd_stage import pxr, stage_meters, stage_rate, to_rtedit, transformed, units_from_meters
+from rtedit.io.usd_stage import (
+    pxr,
+    stage_meters,
+    stage_rate,
+    time_samples,
+    to_rtedit,
+    transformed,
+    units_from_meters,
+)
 from rtedit.motion.point_motion import PointMotion, fill_absent_in_place
-from rtedit.motion.temperature_ramp import temperature_colours, temperature_range
+from rtedit.motion.temperature_ramp import ramp_position, ramp_table, temperature_range
 
 WIDTH = 0.004  # of the data's size (the largest extent over the sequence)
+RAMP_SIZE = 256  # entries of the colour table, as many as the renderer's ramp texture
 NAMES_ATTR, REGIONS_ATTR, KIND_ATTR = "rtedit:names", "rtedit:regions", "rtedit:kind"
 
 
@@ -33,36 +45,44 @@ def define_points(stage, path: str, points: PointMotion) -> None:
     """A ``Points`` prim at ``path`` with one time sample per frame."""
     Gf, Sdf, _, UsdGeom, _, Vt = pxr()
     prim = UsdGeom.Points.Define(stage, path)
-    present = points.alive_mask & np.isfinite(points.positions).all(axis=-1)
-    pos = np.asarray(points.positions, dtype=np.float32)
-    size = _size(points.positions, present)
+    positions = points.positions
+    finite = bool(np.isfinite(positions).all())
+    present = points.alive_mask if finite else points.alive_mask & np.isfinite(positions).all(axis=-1)
     every = bool(present.all())
+    # per frame the bounds of every point: the absent ones sit where they were born or died (fill_absent),
+    # inside the cloud's range, so these bound the living ones
+    lo, hi = _bounds(positions, finite)
+    size = float(np.max(hi.max(axis=0) - lo.min(axis=0), initial=0.0)) or 1.0
+    half = 0.5 * WIDTH * size
     ids_all = np.asarray(points.ids, dtype=np.int64)
-    colours = None
-    if "temperature" in points.attributes:
-        cold, hot = temperature_range(points.attributes["temperature"], present)
-        colours = temperature_colours(points.attributes["temperature"], hot=hot, cold=cold)[..., :3]
-        colours = np.ascontiguousarray(colours, dtype=np.float32)
+    temperature = points.attributes.get("temperature")
+    ramp = temperature_range(temperature, None if every else present) if temperature is not None else None
     pts_attr, ids_attr, widths_attr = prim.CreatePointsAttr(), prim.CreateIdsAttr(), prim.CreateWidthsAttr()
     prim.SetWidthsInterpolation(UsdGeom.Tokens.constant)
     widths_attr.Set(Vt.FloatArray([float(WIDTH * size)]))
     api = UsdGeom.PrimvarsAPI(prim)
     primvars = {name: api.CreatePrimvar(name, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex)
                 for name in points.attributes}
-    colour_var = prim.CreateDisplayColorPrimvar(UsdGeom.Tokens.vertex) if colours is not None else None
+    colour_var = None
+    if ramp is not None:  # indexed: the ramp's table once, per point its entry
+        colour_var = prim.CreateDisplayColorPrimvar(UsdGeom.Tokens.vertex)
+        colour_var.Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(ramp_table(RAMP_SIZE)[:, :3])))
+    pos32 = positions.astype(np.float32)
     extent_attr = prim.CreateExtentAttr()
-    for f in range(points.n_frames):
-        keep = slice(None) if every else present[f]
-        p = np.ascontiguousarray(pos[f][keep])
-        pts_attr.Set(Vt.Vec3fArray.FromNumpy(p), f)
-        ids_attr.Set(Vt.Int64Array.FromNumpy(ids_all[keep]), f)
-        for name, var in primvars.items():
-            var.Set(Vt.FloatArray.FromNumpy(np.ascontiguousarray(points.attributes[name][f][keep])), f)
-        if colour_var is not None:
-            colour_var.Set(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(colours[f][keep])), f)
-        lo, hi = (p.min(0), p.max(0)) if len(p) else (np.zeros(3), np.zeros(3))
-        half = 0.5 * WIDTH * size
-        extent_attr.Set(Vt.Vec3fArray([Gf.Vec3f(*map(float, lo - half)), Gf.Vec3f(*map(float, hi + half))]), f)
+    colour_index = colour_var.CreateIndicesAttr() if colour_var is not None else None
+    values = {name: np.asarray(points.attributes[name]) for name in primvars}
+    with time_samples(stage) as put:
+        for f in range(points.n_frames):
+            keep = slice(None) if every else present[f]
+            put(pts_attr, f, Vt.Vec3fArray.FromNumpy(pos32[f] if every else pos32[f][keep]))
+            put(ids_attr, f, Vt.Int64Array.FromNumpy(ids_all[keep]))
+            for name, var in primvars.items():
+                put(var.GetAttr(), f, Vt.FloatArray.FromNumpy(np.ascontiguousarray(values[name][f][keep])))
+            if colour_index is not None:
+                entry = ramp_position(temperature[f][keep], hot=ramp[1], cold=ramp[0]) * (RAMP_SIZE - 1) + 0.5
+                put(colour_index, f, Vt.IntArray.FromNumpy(entry.astype(np.int32)))
+            box = (lo[f] - half, hi[f] + half)
+            put(extent_attr, f, Vt.Vec3fArray([Gf.Vec3f(*map(float, corner)) for corner in box]))
     raw = prim.GetPrim()
     raw.CreateAttribute(KIND_ATTR, Sdf.ValueTypeNames.String, custom=True).Set(points.kind)
     if points.kind == "markers":
@@ -71,9 +91,12 @@ def define_points(stage, path: str, points: PointMotion) -> None:
         raw.CreateAttribute(REGIONS_ATTR, Sdf.ValueTypeNames.String, custom=True).Set(regions)
 
 
-def _size(positions: np.ndarray, present: np.ndarray) -> float:
-    p = np.asarray(positions)[present]
-    return float(np.ptp(p, axis=0).max()) if len(p) else 1.0
+def _bounds(positions: np.ndarray, finite: bool) -> tuple:
+    """Per frame the lowest and highest coordinate, each of shape (n_frames, 3), gaps left out (one
+    axis at a time: a reduction over the points of a (frames, points, 3) array is several times slower)."""
+    lo, hi = (np.min, np.max) if finite else (np.nanmin, np.nanmax)
+    return tuple(np.nan_to_num(np.stack([fn(positions[:, :, c], axis=1) for c in range(3)], axis=-1))
+                 for fn in (lo, hi))
 
 
 def read_points(stage, prim, path: str) -> PointMotion:

@@ -22,7 +22,15 @@ import dataclasses
 import numpy as np
 
 from rtedit.errors import FileFormatError
-from rtedit.io.usd_stage import pxr, stage_meters, stage_rate, to_rtedit, transformed, units_from_meters
+from rtedit.io.usd_stage import (
+    pxr,
+    stage_meters,
+    stage_rate,
+    time_samples,
+    to_rtedit,
+    transformed,
+    units_from_meters,
+)
 from rtedit.motion.capsule_mesh import capsule_mesh
 from rtedit.motion.kinematics import height
 from rtedit.motion.motion import Motion
@@ -59,7 +67,7 @@ def define_figure(stage, path: str, motion: Motion, *, offset=(0.0, 0.0, 0.0)) -
         Where the figure stands (a translation of the SkelRoot; the component grid's cells).
     """
     from rtedit.io.npz_motion import skeleton_to_json
-    Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt = pxr()
+    Gf, Sdf, _, UsdGeom, UsdSkel, Vt = pxr()
     sk = motion.skeleton
     root = UsdSkel.Root.Define(stage, path)
     if any(offset):
@@ -78,9 +86,10 @@ def define_figure(stage, path: str, motion: Motion, *, offset=(0.0, 0.0, 0.0)) -
     translations = np.asarray(motion.translations, dtype=np.float32)
     rot_attr, tr_attr = anim.CreateRotationsAttr(), anim.CreateTranslationsAttr()
     anim.CreateScalesAttr(Vt.Vec3hArray(sk.n_joints, Gf.Vec3h(1, 1, 1)))
-    for f in range(motion.n_frames):
-        rot_attr.Set(Vt.QuatfArray.FromNumpy(rotations[f]), f)
-        tr_attr.Set(Vt.Vec3fArray.FromNumpy(translations[f]), f)
+    with time_samples(stage) as put:
+        for f in range(motion.n_frames):
+            put(rot_attr, f, Vt.QuatfArray.FromNumpy(rotations[f]))
+            put(tr_attr, f, Vt.Vec3fArray.FromNumpy(translations[f]))
     UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
     _capsules(stage, f"{path}/Capsules", skel, motion)
 

@@ -11,6 +11,7 @@ only when a USD file is written or read.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -99,6 +100,17 @@ def write_stage(path, fill, *, fps: float, n_frames: int, meters_per_unit: float
         stage.GetRootLayer().Save()
 
     write_atomic(path, write, force=force, inputs=inputs, suffix=suffix)
+
+
+@contextlib.contextmanager
+def time_samples(stage):
+    """``set(attribute, frame, value)`` for authoring many time samples: straight into the root layer
+    with change processing held until the block ends (three times faster than ``attribute.Set``).
+    The attributes must exist (``Create...Attr``) and the values be of their types."""
+    _, Sdf, _, _, _, _ = pxr()
+    layer = stage.GetRootLayer()
+    with Sdf.ChangeBlock():
+        yield lambda attribute, frame, value: layer.SetTimeSample(attribute.GetPath(), float(frame), value)
 
 
 def open_stage(path: str):

@@ -48,7 +48,7 @@ def mesh_rings(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]
         the neighbours.
     ring_size : int
     """
-    succ: list[dict] = [dict() for _ in range(n_vertices)]
+    succ: list[dict] = [{} for _ in range(n_vertices)]
     for a, b, c in np.asarray(triangles, dtype=int):
         succ[a][b] = c
         succ[b][c] = a

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtedit.motion.capsule_mesh import ground_root, joint_sides, skeleton_topology  # noqa: F401 (re-exported)
+from rtedit.motion.capsule_mesh import ground_root, joint_sides, skeleton_topology  # noqa: F401
 from rtedit.motion.kinematics import body_path, height, point_joints, positions
 from rtedit.render.layers import PALETTE, PointCloudLayer, Reconstruction, SkeletonLayer, world_matrix
 
