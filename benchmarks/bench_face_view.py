@@ -20,9 +20,12 @@ With ``--editor``: the face demo in the editor instead (``rtedit demo face``'s
 session under Xvfb at 1280x720, playing: A, B and the result in the main
 view, the Face panel's heat map, the component grid), frames per second
 beside the interface alone (the same window with the 3-D views off) and
-with the grid's cells drawn as faces; target 30 fps.
+with the grid's cells drawn as faces; target 30 fps. The tests' read-backs are off
+while it measures. ``--baseline COMMIT``: the same scenario on that commit's
+code too (``git archive`` into a temporary folder, its own shaders), one after
+the other in the same run.
 
-Run: python benchmarks/bench_face_view.py [--frames N] [--rounds R] [--editor]
+Run: python benchmarks/bench_face_view.py [--frames N] [--rounds R] [--editor [--baseline COMMIT]]
 """
 
 from __future__ import annotations
@@ -61,11 +64,12 @@ def timed(fr, views, tracks, frames: int, rounds: int, n_warm: int = 3) -> float
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=20, help="frames per round")
-    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--rounds", type=int, help="rounds (default 5; with --editor: runs of each, default 3)")
     parser.add_argument("--editor", action="store_true", help="the face demo in the editor under Xvfb instead")
+    parser.add_argument("--baseline", metavar="COMMIT", help="with --editor: that commit's code measured too")
     args = parser.parse_args()
     if args.editor:
-        editor()
+        editor(args.baseline, args.rounds or 3)
         return
     from rtedit.decompose import MotionICA
     from rtedit.decompose.marker_takes import join_takes
@@ -107,7 +111,7 @@ def main() -> None:
         tracks = [tr for v in views for tr in v.tracks]
         cells = []
         for m in modes:
-            dt = timed(renderers[m], views, tracks, args.frames, args.rounds)
+            dt = timed(renderers[m], views, tracks, args.frames, args.rounds or 5)
             results[(name, m)] = dt
             cells.append(f"{dt * 1e3:9.1f} {1 / dt:6.1f}")
         print(f"{name:52} " + " ".join(cells))
@@ -116,9 +120,10 @@ def main() -> None:
           f"{'met' if fps >= TARGET_FPS else 'NOT met'}; load average now {os.getloadavg()[0]:.1f}")
 
 
-def editor() -> None:
-    """The face demo playing in the editor (tests/gui_scenarios_face.py's ``playing``), under Xvfb."""
-    import json
+def editor(baseline: str | None = None, rounds_n: int = 3) -> None:
+    """The face demo playing in the editor (tests/gui_scenarios_face.py's ``playing``), under Xvfb, the
+    best of ``rounds_n`` runs; with ``baseline`` (a commit) the same scenario on that commit's code, the
+    two taking turns."""
     import shutil
     import subprocess
     import sys
@@ -136,20 +141,46 @@ def editor() -> None:
         env["DISPLAY"] = ":78"
     try:
         with tempfile.TemporaryDirectory() as work:
-            env["XDG_STATE_HOME"] = work  # a fresh layout
-            subprocess.run([sys.executable, str(repo / "tests" / "gui_scenarios.py"), "face.playing", work],
-                           env=env, check=True, capture_output=True, timeout=600)
-            r = json.loads((Path(work) / "face.playing.json").read_text())
+            codes = {"this checkout": None}
+            if baseline:
+                code = codes[f"baseline {baseline}"] = Path(work) / "base"
+                code.mkdir()
+                archive = subprocess.run(["git", "-C", str(repo), "archive", baseline], check=True,
+                                         capture_output=True).stdout
+                subprocess.run(["tar", "-x", "-C", str(code)], input=archive, check=True)
+                (code / "rtedit" / "shaders").symlink_to("../shaders")  # its own shaders, not this checkout's
+            rounds = {name: [] for name in codes}
+            for i in range(rounds_n):  # taking turns, so that the shared machine's load falls on both
+                for j, (name, code) in enumerate(codes.items()):
+                    rounds[name].append(_playing(repo, env, Path(work) / f"run{i}_{j}", code))
+            runs = [(name, {key: max(r[key] for r in rs) for key in rs[0]}) for name, rs in rounds.items()]
     finally:
         if xvfb is not None:
             xvfb.terminate()
+    print(f"the face demo in the editor, 1280x720, playing, the best of {rounds_n} runs each "
+          f"(load average {os.getloadavg()[0]:.1f}):")
+    for name, r in runs:
+        print(f"  {name}:")
+        print(f"    the interface alone (3-D views off): baseline  {r['fps_ui_alone']:6.1f} fps")
+        print(f"    A, B and the result, the Face panel, the grid   {r['fps']:6.1f} fps; target 30: "
+              f"{'met' if r['fps'] >= 30 else 'NOT met'}")
+        print(f"    the same with the grid's cells as faces         {r['fps_faces_grid']:6.1f} fps")
+
+
+def _playing(repo, env: dict, work, code) -> dict:
+    """The ``face.playing`` scenario in its own editor process with a fresh layout, on ``code``'s rtedit
+    (a folder for PYTHONPATH) or this checkout's."""
+    import json
+    import subprocess
+    import sys
+    work.mkdir()
+    env = dict(env, XDG_STATE_HOME=str(work), **({"PYTHONPATH": str(code)} if code else {}))
+    subprocess.run([sys.executable, str(repo / "tests" / "gui_scenarios.py"), "face.playing", str(work)],
+                   env=env, check=True, capture_output=True, timeout=600)
+    r = json.loads((work / "face.playing.json").read_text())
     if "exception" in r:
         sys.exit(r["exception"])
-    print(f"the face demo in the editor, 1280x720, playing (load average {os.getloadavg()[0]:.1f}):")
-    print(f"  the interface alone (3-D views off): baseline  {r['fps_ui_alone']:6.1f} fps")
-    print(f"  A, B and the result, the Face panel, the grid   {r['fps']:6.1f} fps; target 30: "
-          f"{'met' if r['fps'] >= 30 else 'NOT met'}")
-    print(f"  the same with the grid's cells as faces         {r['fps_faces_grid']:6.1f} fps")
+    return r
 
 
 if __name__ == "__main__":

@@ -76,6 +76,7 @@ def scenario_playing(ctx, app, out):
     app.ui.playback.playing = True
     _wait_drawn(ctx, app, "main_pixels")
     _wait_drawn(ctx, app, "face_pixels")
+    app.probe["enabled"] = False  # the tests' read-backs are not the editor's (bench_editor.py does the same)
     ctx.yield_(20)
     t0, f0 = time.perf_counter(), app.frames
     ctx.yield_(90)
@@ -93,4 +94,5 @@ def scenario_playing(ctx, app, out):
     out["fps_ui_alone"] = (app.frames - f0) / (time.perf_counter() - t0)
     app.ui.draw_views = True
     ctx.yield_(5)
+    app.probe["enabled"] = True
     _save_screen(ctx, app, "face_demo_grid.png")

@@ -80,17 +80,28 @@ class FaceScene:
         if s.results.processed is not self.result_motion:
             self._release([self.result] if self.result else [])
             self.result, self.result_motion = None, s.results.processed
-            motion = self.result_motion
-            if motion is not None and getattr(motion, "kind", "") == "markers":
-                from rtedit.render.face_views import on_rig
-                points, _ = on_rig(motion, self.rig)
-                self.result = FaceMarkerTrack(self.ctx, points, self.rig, label="result: A with B's emotion")
+            self.result = self._result_track(model, s.results.transfer, self.result_motion)
         members = tuple(selected_members)
         if members != self.heat_key and self.heat is not None:
             self.heat_key = members
             self.heat.layer.set_heat(sum(self.heat.influence(i) for i in members) / len(members) if members
                                      else None)
         self._live_weights()
+
+    def _result_track(self, model, transfer, motion):
+        """The processed result as a face: from the emotion transfer's sources on A's head motion when it
+        kept A's timing (k numbers a frame, as A and B, drawn from the components as they are), else
+        the result's markers through the rig's map; ``None`` when it is not markers."""
+        label = "result: A with B's emotion"
+        sources = getattr(transfer, "sources", None)
+        if (getattr(transfer, "model", None) is model and sources is not None
+                and transfer.figures.get("timing") == "base"):
+            return FaceModelTrack(self.ctx, model, self.rig, take=0, sources=sources, label=label)
+        if motion is None or getattr(motion, "kind", "") != "markers":
+            return None
+        from rtedit.render.face_views import on_rig
+        points, _ = on_rig(motion, self.rig)
+        return FaceMarkerTrack(self.ctx, points, self.rig, label=label)
 
     def _live_weights(self) -> None:
         s = self.session

@@ -38,6 +38,7 @@ from rtedit.render.tracks import Track, _lerp_rows
 SKIN_COLOR = np.array([0.80, 0.56, 0.46])
 MARKER_COLOR = np.array([0.30, 0.85, 0.95])
 MARKER_SIZE = 0.006  # marker radius, times the face's size
+COARSE_BELOW = 200   # views fewer pixels high draw the coarse level (FaceGeometry.coarse): the same at that size
 GROUP = 64           # compute invocations per work group (face_deform.comp, face_normals.comp)
 
 
@@ -418,21 +419,24 @@ def _gpu(renderer, layer: FaceLayer) -> tuple:
         heat = ctx.buffer(np.zeros(n, dtype="f4").tobytes())
         if layer.source is not None:
             src = _gpu(renderer, layer.source)
-            positions, normals, index, offsets, incident, aux = (src.positions, src.normals, src.index, src.offsets,
-                                                                 src.incident, src.aux)
+            positions, normals, index, coarse, offsets, incident, aux = (
+                src.positions, src.normals, src.index, src.coarse, src.offsets, src.incident, src.aux)
             own = ()
         else:
             positions, normals = ctx.buffer(reserve=16 * n), ctx.buffer(reserve=16 * n)
             index = ctx.buffer(g.triangles.astype("i4").tobytes())
+            coarse = ctx.buffer(g.coarse.astype("i4").tobytes()) if g.coarse is not None else index
             offsets, incident = ctx.buffer(g.incident_offsets.tobytes()), ctx.buffer(g.incident.tobytes())
             aux = ctx.buffer(g.aux.astype("f4").tobytes())
-            own = (positions, normals, index, offsets, incident, aux)
-        parts = []
-        for material, first, count in g.ranges:
-            prog = renderer.shaders.program("face.vert", "face.frag", defines={"MATERIAL": material})
-            content = [(aux, "3f", "in_aux")] if "in_aux" in prog else []
-            vao = ctx.vertex_array(prog, content, index_buffer=index, index_element_size=4)
-            parts.append((vao, 3 * first, 3 * count))
+            own = (positions, normals, index, offsets, incident, aux) + ((coarse,) if coarse is not index else ())
+        levels = ([], [])  # the full mesh's parts, the coarse level's
+        for parts, ranges, triangles in ((levels[0], g.ranges, index),
+                                         (levels[1], g.coarse_ranges or g.ranges, coarse)):
+            for material, first, count in ranges:
+                prog = renderer.shaders.program("face.vert", "face.frag", defines={"MATERIAL": material})
+                content = [(aux, "3f", "in_aux")] if "in_aux" in prog else []
+                vao = ctx.vertex_array(prog, content, index_buffer=triangles, index_element_size=4)
+                parts.append((vao, 3 * first, 3 * count))
         markers = ctx.buffer(g.marker_vertices.astype("i4").tobytes())
         dots = ctx.vertex_array(renderer.shaders.program("face_markers.vert", "sphere.frag"),
                                 [(renderer._quad, "2f", "in_corner"), (markers, "i/i", "in_vertex")])
@@ -444,9 +448,10 @@ def _gpu(renderer, layer: FaceLayer) -> tuple:
             packed[:, :w.shape[1]] = w
             weights = ctx.buffer(packed.tobytes())
             moves = ctx.buffer(reserve=12 * packed.shape[1])
-        state = _FaceGpu(positions=positions, normals=normals, heat=heat, index=index, offsets=offsets,
-                         incident=incident, aux=aux, dots=dots, parts=parts, weights=weights, moves=moves)
-        return (*own, heat, markers, dots, weights, moves, *(p[0] for p in parts), state)
+        state = _FaceGpu(positions=positions, normals=normals, heat=heat, index=index, coarse=coarse,
+                         offsets=offsets, incident=incident, aux=aux, dots=dots, levels=levels, weights=weights,
+                         moves=moves)
+        return (*own, heat, markers, dots, weights, moves, *(p[0] for parts in levels for p in parts), state)
     return renderer._gpu.get(layer, "face", make)[-1]
 
 
@@ -486,7 +491,6 @@ def prepare(renderer, layer: FaceLayer) -> None:
         renderer.ctx.memory_barrier()
         shade = renderer.shaders.compute("face_normals.comp")
         state.normals.bind_to_storage_buffer(4)
-        state.index.bind_to_storage_buffer(6)
         state.offsets.bind_to_storage_buffer(7)
         state.incident.bind_to_storage_buffer(8)
         shade["n_vertices"].value = n
@@ -510,7 +514,8 @@ def prepare(renderer, layer: FaceLayer) -> None:
 def draw(renderer, layer: FaceLayer, vp: bytes, eye) -> None:
     """Draw the face (and its markers) with the deformed vertices :func:`prepare` left on the GPU.
 
-    A closed face (:attr:`FaceGeometry.closed`) is drawn with its back faces culled.
+    A closed face (:attr:`FaceGeometry.closed`) is drawn with its back faces culled; in a viewport
+    fewer than :data:`COARSE_BELOW` pixels high, its coarse level (:attr:`FaceGeometry.coarse`).
     """
     state = _gpu(renderer, layer)
     mgl = renderer.moderngl
@@ -520,7 +525,7 @@ def draw(renderer, layer: FaceLayer, vp: bytes, eye) -> None:
         state.heat.bind_to_storage_buffer(5)
         if layer.geometry.closed:
             renderer.ctx.enable(mgl.CULL_FACE)
-        for vao, first, count in state.parts:
+        for vao, first, count in state.levels[renderer.ctx.viewport[3] < COARSE_BELOW]:
             prog = vao.program
             prog["view_projection"].write(vp)
             prog["camera_position"].value = eye

@@ -39,6 +39,8 @@ from scipy import sparse
 from rtedit.errors import MotionError
 from rtedit.face import rbf
 
+FLAT = np.cos(np.radians(25.0))  # coarsened: the most a taken vertex's normal may turn from its taker's
+
 SKIN, CAVITY, EYE, CAP = 0, 1, 2, 3  # materials, as face.frag reads them
 CAVITY_RINGS = ((0.06, 0.10), (0.22, 0.30), (0.50, 0.48), (0.80, 0.58))  # (shrink to the centre, depth / width)
 CAVITY_DEPTH = 0.62   # the pocket's bottom, times the mouth's width
@@ -74,10 +76,21 @@ class FaceGeometry:
         The way the face looks, in the rest frame (the eyes' irises face it).
     size : float
         The rest mesh's largest extent.
-    incident_offsets, incident : ndarray of int32
-        The triangles at each vertex (CSR): ``incident[incident_offsets[v]:incident_offsets[v + 1]]``.
+    incident_offsets : ndarray of int32, shape (n_vertices + 1,)
+    incident : ndarray of int32, shape (3 * n_triangles, 2)
+        Each vertex's triangles (CSR: rows ``incident_offsets[v]`` to
+        ``incident_offsets[v + 1]``), each as its two other corners in
+        winding order, so that ``cross(p[b] - p[v], p[c] - p[v])`` is the
+        triangle's area-weighted normal (the normal pass reads two
+        positions a triangle, not three and the triangle).
     ranges : tuple of (material, first triangle, count)
         The triangles are sorted by material; each is drawn on its own.
+    coarse : ndarray of int32, shape (n_coarse, 3)
+        A coarser level of the same surface over the same vertices (about a
+        quarter of the triangles, :func:`coarsened`), for small views: it is
+        drawn from the same deformed vertices and normals.
+    coarse_ranges : tuple of (material, first triangle, count)
+        As :attr:`ranges`, for :attr:`coarse`.
     closed : bool
         The whole is a closed surface wound outwards (each edge shared by two
         triangles walking it in opposite ways, copies of a vertex taken as
@@ -97,6 +110,8 @@ class FaceGeometry:
     incident: np.ndarray
     ranges: tuple = ()
     closed: bool = False
+    coarse: np.ndarray | None = None
+    coarse_ranges: tuple = ()
 
     @property
     def n_vertices(self) -> int:
@@ -341,16 +356,88 @@ def face_geometry(rig, *, cavity: bool = True, eyes: bool = True, caps: bool = T
     closed, volume = _closed(triangles, extra, offset, v)
     if closed and volume < 0:  # a mesh wound inwards: turn every triangle (the parts were wound as its skin)
         triangles = triangles[:, ::-1]
-    order = np.argsort(material[triangles[:, 0]], kind="stable")
-    triangles = np.ascontiguousarray(triangles[order]).astype(np.int32)
-    kinds, first, count = np.unique(material[triangles[:, 0]], return_index=True, return_counts=True)
+    triangles, ranges = _by_material(triangles, material)
     n = len(v) + n_extra
+    rest = np.concatenate([v, extra @ v + offset])
+    coarse, coarse_ranges = _by_material(coarsened(triangles, rest, material != SKIN), material)
     corners = np.argsort(triangles.reshape(-1), kind="stable")
     counts = np.bincount(triangles.reshape(-1), minlength=n)
     return FaceGeometry(len(v), triangles, material.astype(np.int32), aux.astype(np.float32), extra, offset,
                         np.asarray(rig.marker_vertices, dtype=np.int64), forward, float(np.ptp(v, axis=0).max()),
-                        np.concatenate([[0], np.cumsum(counts)]).astype(np.int32), (corners // 3).astype(np.int32),
-                        tuple((int(k), int(f), int(c)) for k, f, c in zip(kinds, first, count)), bool(closed))
+                        np.concatenate([[0], np.cumsum(counts)]).astype(np.int32), _other_corners(triangles, corners),
+                        ranges, bool(closed), coarse, coarse_ranges)
+
+
+def _by_material(triangles: np.ndarray, material: np.ndarray) -> tuple:
+    """(triangles sorted by their first vertex's material as int32, ((material, first, count), ...))."""
+    order = np.argsort(material[triangles[:, 0]], kind="stable")
+    triangles = np.ascontiguousarray(triangles[order]).astype(np.int32)
+    kinds, first, count = np.unique(material[triangles[:, 0]], return_index=True, return_counts=True)
+    return triangles, tuple((int(k), int(f), int(c)) for k, f, c in zip(kinds, first, count))
+
+
+def coarsened(triangles: np.ndarray, vertices: np.ndarray, keep=None) -> np.ndarray:
+    """A coarser mesh over a subset of the same vertices, (n_coarse, 3), as closed as the mesh.
+
+    Each vertex not yet taken takes its untaken neighbours (one ring along
+    the mesh's edges, so no cluster reaches across an opening such as the
+    lips); vertices on an edge of one triangle only (a part's rim, where it
+    meets the skin through copied vertices) neither take nor are taken, so
+    the seams stay shut, and a vertex whose normal at rest turns more than
+    :data:`FLAT` from its taker's stays (ears, nostrils). Every triangle moves onto its corners' takers; those that
+    collapse are dropped, and of a triangle found twice, one is kept (both
+    when they face opposite ways: a fin). A vertex whose move would turn a
+    triangle over at rest (``vertices``, (n_vertices, 3)) stays, and so do
+    the vertices ``keep`` (a mask (n_vertices,): the parts, small already).
+    """
+    t = np.asarray(triangles, dtype=np.int64)
+    v = np.asarray(vertices, dtype=np.float64)
+    n = len(v)
+    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    sym = sparse.csr_matrix((np.ones(2 * len(e)), (e.reshape(-1), e[:, ::-1].reshape(-1))), shape=(n, n))
+    rim = np.zeros(n, dtype=bool)
+    rim[e[~np.isin(e[:, 1] * n + e[:, 0], e[:, 0] * n + e[:, 1])].reshape(-1)] = True  # walked one way only
+    taker = np.full(n, -1)
+    fixed = rim if keep is None else rim | np.asarray(keep, dtype=bool)
+    taker[fixed] = np.flatnonzero(fixed)
+    before = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
+    normal = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(normal, t[:, k], before)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    for j in range(n):
+        if taker[j] < 0:
+            ring = sym.indices[sym.indptr[j]:sym.indptr[j + 1]]
+            taker[j] = j
+            ring = ring[taker[ring] < 0]
+            taker[ring[normal[ring] @ normal[j] > FLAT]] = j
+    while True:
+        c = taker[t]
+        kept = (c[:, 0] != c[:, 1]) & (c[:, 1] != c[:, 2]) & (c[:, 0] != c[:, 2])
+        after = np.cross(v[c[:, 1]] - v[c[:, 0]], v[c[:, 2]] - v[c[:, 0]])
+        over = kept & (np.einsum("ij,ij->i", before, after) <= 0)
+        if not over.any():
+            break
+        moved = t[over][c[over] != t[over]]
+        taker[moved] = moved
+    c = c[kept]
+    key = np.sort(c, axis=1)
+    turn = np.argmin(c, axis=1)  # each triangle started at its smallest corner: its winding's parity
+    second = np.take_along_axis(c, ((turn + 1) % 3)[:, None], axis=1)[:, 0]
+    parity = (second == key[:, 1]).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    ways = np.zeros((len(first), 2), dtype=np.int64)
+    np.add.at(ways, (inverse, parity), 1)
+    single = (ways[:, 0] == 0) | (ways[:, 1] == 0)
+    return c[np.sort(first[single])]
+
+
+def _other_corners(triangles: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """For each corner ``c = 3 t + i`` in ``corners``' order, triangle ``t``'s corners ``i + 1`` and ``i + 2``
+    (mod 3), (len(corners), 2) int32."""
+    t, i = corners // 3, corners % 3
+    return np.stack([triangles[t, (i + 1) % 3], triangles[t, (i + 2) % 3]], axis=1).astype(np.int32)
 
 
 def _closed(triangles: np.ndarray, extra, offset: np.ndarray, v: np.ndarray) -> tuple:
