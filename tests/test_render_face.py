@@ -85,6 +85,28 @@ def test_the_parts_close_the_head_and_face_outwards(rig):
     np.testing.assert_allclose(g.forward, [0.0, 0.0, 1.0], atol=1e-9)  # the built-in face looks along +Z
 
 
+def test_the_coarse_level_is_closed_over_the_same_vertices_and_draws_a_small_face_as_the_full_mesh(gl, model,
+                                                                                                   takes, rig):
+    from rtedit.render import face_layer
+    from rtedit.render.face_mesh import _closed
+    from rtedit.render.face_views import face_view
+    g = face_geometry(rig)
+    assert len(g.coarse) < 0.4 * len(g.triangles)
+    assert _closed(g.coarse, g.extra, g.offset, rig.vertices)[0]  # no crack where the parts meet the skin
+    assert np.isin(g.coarse, g.triangles).all()  # a subset of the vertices: the same deformed buffer
+    size = (150, 188)  # a cell of the editor's main view (below COARSE_BELOW)
+    views = face_view(gl, model, size, take=1)
+    t = _open_frame(takes) / views[0].tracks[0].fps
+    coarse = _image(gl, views, size, t)
+    below, face_layer.COARSE_BELOW = face_layer.COARSE_BELOW, 0
+    try:
+        full = _image(gl, views, size, t)
+    finally:
+        face_layer.COARSE_BELOW = below
+    diff = np.abs(coarse.astype(int) - full.astype(int)).max(axis=-1)
+    assert diff.mean() < 2.0 and (diff > 40).mean() < 0.01, (diff.mean(), (diff > 40).mean())
+
+
 def test_eyeballs_sit_behind_the_lids_and_follow_the_head_not_the_lids(rig):
     from rtedit.face import load_default_face
     g = face_geometry(rig)
