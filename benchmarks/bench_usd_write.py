@@ -4,8 +4,8 @@ Two inputs: the built-in explosion (100,000 particles x 120 frames: positions,
 ids, births, temperature and age) and a 4,000-frame, 31-joint CMU skeleton
 (139_33's captured frames repeated). Each is written through ``rtedit.io.save``
 as ``.npz`` (the baseline), ``.usdc`` (USD's binary crate, what ``.usd``
-writes) and, for the skeleton, ``.usda`` (text); best and median of a few
-rounds. Target: USD within 2x the NPZ time.
+writes) and, for the skeleton, ``.usda`` (text), taking turns in each round;
+best and median over the rounds. Target: USD within 2x the NPZ time.
 
 Usage: python benchmarks/bench_usd_write.py [--particles N] [--rounds R]
 """
@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import best_and_median, clip
+from _common import clip
 
 
 def _inputs(n_particles: int):
@@ -38,19 +39,27 @@ def _inputs(n_particles: int):
     return particles, skeleton
 
 
-def _row(label: str, data, folder: Path, suffix: str, rounds: int) -> float:
+def _rows(label: str, data, folder: Path, suffixes: tuple, rounds: int) -> dict:
+    """Best and median seconds per suffix, the suffixes taking turns in every round (the machine is
+    shared: a busy moment then costs each of them alike)."""
     from rtedit.io import save
-    path = folder / f"{label}{suffix}"
-    best, median = best_and_median(lambda: save(data, path, force=True), repeat=rounds, warmup=1)
-    size = os.path.getsize(path) / 2 ** 20
-    print(f"  {suffix:6} best {best:7.3f} s  median {median:7.3f} s  {size:8.1f} MiB")
-    return best
+    times = {s: [] for s in suffixes}
+    for r in range(rounds + 1):  # the first round warms up
+        for s in suffixes:
+            t = time.perf_counter()
+            save(data, folder / f"{label}{s}", force=True)
+            if r:
+                times[s].append(time.perf_counter() - t)
+    for s in suffixes:
+        size = os.path.getsize(folder / f"{label}{s}") / 2 ** 20
+        print(f"  {s:6} best {min(times[s]):7.3f} s  median {statistics.median(times[s]):7.3f} s  {size:8.1f} MiB")
+    return {s: min(v) for s, v in times.items()}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--particles", type=int, default=100_000)
-    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
     particles, skeleton = _inputs(args.particles)
     with tempfile.TemporaryDirectory() as tmp:
@@ -58,7 +67,7 @@ def main() -> None:
         for label, data, suffixes in (("particles", particles, (".npz", ".usdc")),
                                       ("skeleton", skeleton, (".npz", ".usdc", ".usda"))):
             print(f"{label}:")
-            times = {s: _row(label, data, folder, s, args.rounds) for s in suffixes}
+            times = _rows(label, data, folder, suffixes, args.rounds)
             ratio = times[".usdc"] / times[".npz"]
             print(f"  USD / NPZ = {ratio:.2f} (target <= 2): {'met' if ratio <= 2 else 'NOT met'}")
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from rtedit.errors import FileFormatError, MotionError
 from rtedit.io.usd_stage import ROOT, open_stage, pxr, stage_units, write_stage
-from rtedit.motion.kinematics import height, positions
+from rtedit.motion.kinematics import body_height, forward_kinematics, positions
 from rtedit.motion.motion import Motion
 
 FIGURE = f"{ROOT}/Figure"
@@ -26,8 +26,8 @@ def save_usd(obj, path, *, force: bool = False, inputs: tuple = ()) -> None:
     """Write a Motion (UsdSkel figure) or PointMotion (``Points``) as a USD stage."""
     from rtedit.io.usd_points import define_points
     if isinstance(obj, Motion):
-        h = height(obj)
-        write_stage(path, lambda stage, root: _figure(stage, FIGURE, obj), fps=obj.fps, n_frames=obj.n_frames,
+        h = figure_height(obj)
+        write_stage(path, lambda stage, root: _figure(stage, FIGURE, obj, h), fps=obj.fps, n_frames=obj.n_frames,
                     meters_per_unit=stage_units(obj.units, h), force=force, inputs=inputs)
         return
     where = f"{ROOT}/{'Particles' if obj.kind == 'particles' else 'Markers'}"
@@ -47,7 +47,7 @@ def save_usd_side_by_side(motions: list, path, *, names=None, force: bool = Fals
     names = list(names) if names is not None else [f"M{i + 1}" for i in range(len(motions))]
     from pxr import Tf
     first = motions[0]
-    h = height(first)
+    h = figure_height(first)
     frames = max(m.n_frames for m in motions)
     if any(abs(m.fps - first.fps) > 1e-6 * first.fps for m in motions):
         raise MotionError("motions side by side must share the frame rate")
@@ -55,15 +55,24 @@ def save_usd_side_by_side(motions: list, path, *, names=None, force: bool = Fals
 
     def fill(stage, root):
         for k, (m, name) in enumerate(zip(motions, names)):
-            _figure(stage, f"{ROOT}/{Tf.MakeValidIdentifier(name)}", m, offset=(k * step, 0.0, 0.0))
+            _figure(stage, f"{ROOT}/{Tf.MakeValidIdentifier(name)}", m, figure_height(m), offset=(k * step, 0.0, 0.0))
 
     write_stage(path, fill, fps=first.fps, n_frames=frames, meters_per_unit=stage_units(first.units, h),
                 force=force, inputs=inputs)
 
 
-def _figure(stage, path: str, motion: Motion, offset=(0.0, 0.0, 0.0)) -> None:
+def _figure(stage, path: str, motion: Motion, h: float, offset=(0.0, 0.0, 0.0)) -> None:
     from rtedit.io.usd_skeleton import define_figure
-    define_figure(stage, path, motion, offset=offset)
+    define_figure(stage, path, motion, h, offset=offset)
+
+
+def figure_height(motion: Motion, frames: int = 240) -> float:
+    """The body height (:func:`~rtedit.motion.kinematics.body_height`) on at most ``frames`` frames spread
+    over the motion: what sizes the capsules and guesses unknown units, without the kinematics of every
+    frame of a long clip."""
+    step = max(1, motion.n_frames // frames)
+    return body_height(motion.skeleton, forward_kinematics(motion.skeleton, motion.rotations[::step],
+                                                           motion.translations[::step])[1])
 
 
 def load_usd(path: str):

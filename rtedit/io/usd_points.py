@@ -49,6 +49,7 @@ def define_points(stage, path: str, points: PointMotion) -> None:
     finite = bool(np.isfinite(positions).all())
     present = points.alive_mask if finite else points.alive_mask & np.isfinite(positions).all(axis=-1)
     every = bool(present.all())
+    whole = present.all(axis=1)  # frames in which every point is written: no selection to make
     # per frame the bounds of every point: the absent ones sit where they were born or died (fill_absent),
     # inside the cloud's range, so these bound the living ones
     lo, hi = _bounds(positions, finite)
@@ -73,8 +74,8 @@ def define_points(stage, path: str, points: PointMotion) -> None:
     values = {name: np.asarray(points.attributes[name]) for name in primvars}
     with time_samples(stage) as put:
         for f in range(points.n_frames):
-            keep = slice(None) if every else present[f]
-            put(pts_attr, f, Vt.Vec3fArray.FromNumpy(pos32[f] if every else pos32[f][keep]))
+            keep = slice(None) if whole[f] else present[f]
+            put(pts_attr, f, Vt.Vec3fArray.FromNumpy(pos32[f][keep]))
             put(ids_attr, f, Vt.Int64Array.FromNumpy(ids_all[keep]))
             for name, var in primvars.items():
                 put(var.GetAttr(), f, Vt.FloatArray.FromNumpy(np.ascontiguousarray(values[name][f][keep])))

@@ -32,7 +32,6 @@ from rtedit.io.usd_stage import (
     units_from_meters,
 )
 from rtedit.motion.capsule_mesh import capsule_mesh
-from rtedit.motion.kinematics import height
 from rtedit.motion.motion import Motion
 from rtedit.motion.roles import rest_points
 from rtedit.motion.skeleton import POSITION_CHANNELS, Skeleton
@@ -58,11 +57,13 @@ def joint_paths(skeleton: Skeleton) -> list:
     return paths
 
 
-def define_figure(stage, path: str, motion: Motion, *, offset=(0.0, 0.0, 0.0)) -> None:
+def define_figure(stage, path: str, motion: Motion, height: float, *, offset=(0.0, 0.0, 0.0)) -> None:
     """A SkelRoot at ``path`` holding the skeleton, its animation and the capsule figure.
 
     Parameters
     ----------
+    height : float
+        Body height in the motion's units (sizes the capsules).
     offset : sequence of 3 float
         Where the figure stands (a translation of the SkelRoot; the component grid's cells).
     """
@@ -91,13 +92,13 @@ def define_figure(stage, path: str, motion: Motion, *, offset=(0.0, 0.0, 0.0)) -
             put(rot_attr, f, Vt.QuatfArray.FromNumpy(rotations[f]))
             put(tr_attr, f, Vt.Vec3fArray.FromNumpy(translations[f]))
     UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
-    _capsules(stage, f"{path}/Capsules", skel, motion)
+    _capsules(stage, f"{path}/Capsules", skel, motion, height)
 
 
-def _capsules(stage, path: str, skel, motion: Motion) -> None:
+def _capsules(stage, path: str, skel, motion: Motion, height: float) -> None:
     """The capsule figure in the rest pose, each point bound to one joint with weight one."""
     Gf, _, _, UsdGeom, UsdSkel, Vt = pxr()
-    points, faces, joints = capsule_mesh(motion.skeleton, height(motion))
+    points, faces, joints = capsule_mesh(motion.skeleton, height)
     mesh = UsdGeom.Mesh.Define(stage, path)
     mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(points.astype(np.float32)))
     tri = faces[:, 2] == faces[:, 3]
