@@ -147,7 +147,7 @@ def copy_add(session: Session, ui: UiState) -> None:
 
 
 def export(session: Session, ui: UiState) -> None:
-    """Export by the path's suffix: the result (.bvh, .npz, .trc), the main view (.png), a video."""
+    """Export by the path's suffix: the result (.bvh, .npz, .trc, .usd/.usda/.usdc), the main view (.png), a video."""
     path = ui.export_path
     if path.lower().endswith((".mp4", ".gif")):
         guard(session, lambda: start_video(session, ui))
@@ -237,7 +237,7 @@ def save_dialog(session: Session, ui: UiState, kind: str) -> None:
     from imgui_bundle import portable_file_dialogs as pfd
     ui.dialog_kind = kind
     filters = (["rtedit project", "*.json"] if kind == "project" else
-               ["Motion, image or video", "*.bvh *.npz *.trc *.png *.mp4 *.gif"])
+               ["Motion, image or video", "*.bvh *.npz *.trc *.usd *.usda *.usdc *.png *.mp4 *.gif"])
     ui.dialog = pfd.save_file("Save project" if kind == "project" else "Export", str(Path.cwd()), filters)
 
 

@@ -548,8 +548,8 @@ class Session:
         motion = self.results.processed
         if motion is None:
             raise RteditError("nothing to export yet")
-        if Path(path).suffix.lower() not in (".bvh", ".npz", ".trc"):
-            raise RteditError(f"{path}: export writes .bvh, .npz or .trc here (images and video: the render buttons)")
+        if Path(path).suffix.lower() not in (".bvh", ".npz", ".trc", ".usd", ".usda", ".usdc"):
+            raise RteditError(f"{path}: export writes .bvh, .npz, .trc or .usd here (images and video: the render buttons)")
         save(motion, path, force=force, inputs=tuple(self.paths))
         self.messages.append(f"exported to {path}")
 

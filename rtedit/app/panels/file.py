@@ -37,7 +37,7 @@ def draw(session: Session, ui: UiState) -> None:
     imgui.same_line()
     if imgui.button("Export"):
         actions.export(s, ui)
-    imgui.text_disabled("export: .bvh or .npz (the result), .png (the main view), .mp4 or .gif (video)")
+    imgui.text_disabled("export: .bvh, .npz or .usd (the result), .png (the main view), .mp4 or .gif (video)")
     v = ui.video
     if v is not None and not v.done:
         imgui.progress_bar(v.progress, imgui.ImVec2(-80, 0), f"{v.done_frames}/{v.total} frames")
