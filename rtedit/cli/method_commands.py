@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from rtedit.cli import face_commands, numbers, particle_commands
+from rtedit.cli import face_commands, numbers, particle_commands, usd_scene
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
 from rtedit.cli.output import print_json, print_warnings
 from rtedit.cli.usage import UsageError
@@ -116,19 +116,29 @@ def add_decompose(sub) -> None:
     p = sub.add_parser("decompose", help="decompose motion(s) into independent components")
     p.add_argument("files", nargs="+", metavar="FILE")
     _add_decomposition_options(p, default_k=None)
-    p.add_argument("-o", "--output", metavar="MODEL.npz", help="write the model")
+    p.add_argument("-o", "--output", metavar="MODEL.npz",
+                   help="write the model (.npz), or its reconstruction as a USD scene (.usd, .usda, .usdc)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
     p.add_argument("--json", action="store_true")
+    usd_scene.add_components_option(p)
     p.set_defaults(run=run_decompose)
 
 
 def run_decompose(args) -> int:
     if args.k is None and args.variance is None:
         args.variance = 0.95
-    if args.output and Path(args.output).suffix.lower() != ".npz":
-        raise RteditError(f"{args.output}: a model is written as .npz")
-    model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
+    if args.output and Path(args.output).suffix.lower() not in (".npz", *USD):
+        raise RteditError(f"{args.output}: a model is written as .npz (its reconstruction as .usd)")
+    if args.components and not args.output:
+        raise RteditError("--components writes the component motions to the output: give -o SCENE.usd")
     if args.output:
+        usd_scene.check_components_output(args)
+    model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
+    if args.output and Path(args.output).suffix.lower() in USD:
+        groups = [[i] for i in range(model.n_components_)] if args.components else []
+        usd_scene.write_components(model.data_.decode(model.reconstruction()), model, model.sources_, groups,
+                                   args.output, force=args.force, inputs=tuple(args.files))
+    elif args.output:
         from rtedit.decompose.model_file import save_model
         save_model(model, args.output, force=args.force, inputs=tuple(args.files))
     s = _model_summary(model)
@@ -445,6 +455,7 @@ def add_apply(sub) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT")
     p.add_argument("--force", action="store_true")
     p.add_argument("--json", action="store_true")
+    usd_scene.add_components_option(p)
     p.set_defaults(run=run_apply)
 
 
@@ -456,9 +467,14 @@ def run_apply(args) -> int:
     project = load_project(args.project)
     inputs = tuple(project.inputs) + (args.project,)
     check_output(args.output, force=args.force, inputs=inputs)
+    usd_scene.check_components_output(args)
     outcome = pipeline.run_project(project)
     print_warnings(outcome.warnings)
-    save(outcome.result, args.output, force=args.force, inputs=inputs)
+    if args.components:
+        usd_scene.write_components(outcome.result, outcome.model, outcome.edited.sources,
+                                   outcome.edited.groups.components, args.output, force=args.force, inputs=inputs)
+    else:
+        save(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.json:
         print_json({"output": args.output, "operations": project.edits.to_list(), **outcome.figures()})
     else:

@@ -35,30 +35,42 @@ def save_usd(obj, path, *, force: bool = False, inputs: tuple = ()) -> None:
                 meters_per_unit=stage_units(obj.units), force=force, inputs=inputs)
 
 
-def save_usd_side_by_side(motions: list, path, *, names=None, force: bool = False, inputs: tuple = ()) -> None:
-    """Write skeletal motions (a result and its component motions) as figures side by side on one stage.
+def save_usd_side_by_side(items: list, path, *, names=None, force: bool = False, inputs: tuple = ()) -> None:
+    """Write motions (a result and its component motions) side by side on one stage.
 
-    Each figure is a SkelRoot ``/Root/<name>`` (default ``M1, M2, ...``),
-    placed along X :data:`SPACING` body heights apart, so another tool shows
-    the component grid as a scene.
+    Each is its own prim ``/Root/<name>`` (default ``M1, M2, ...``): a
+    skeletal motion a figure (a SkelRoot), point data a ``Points`` prim;
+    they stand along X, :data:`SPACING` of the first one's size apart beyond
+    the first one's range along X, so another tool shows the component grid
+    as a scene.
     """
-    if not motions:
+    from rtedit.io.usd_points import define_points
+    if not items:
         raise MotionError("nothing to write")
-    names = list(names) if names is not None else [f"M{i + 1}" for i in range(len(motions))]
-    from pxr import Tf
-    first = motions[0]
-    h = figure_height(first)
-    frames = max(m.n_frames for m in motions)
-    if any(abs(m.fps - first.fps) > 1e-6 * first.fps for m in motions):
+    names = list(names) if names is not None else [f"M{i + 1}" for i in range(len(items))]
+    first = items[0]
+    skeletal = isinstance(first, Motion)
+    if any(isinstance(m, Motion) != skeletal for m in items):
+        raise MotionError("motions side by side must all be skeletal or all point data")
+    if any(abs(m.fps - first.fps) > 1e-6 * first.fps for m in items):
         raise MotionError("motions side by side must share the frame rate")
-    step = SPACING * h + float(np.ptp(positions(first)[..., 0]))
+    points = positions(first) if skeletal else first.positions
+    size = figure_height(first) if skeletal else float(np.nanmax(np.nanmax(points, axis=(0, 1)) -
+                                                                   np.nanmin(points, axis=(0, 1))))
+    step = SPACING * size + float(np.nanmax(points[..., 0]) - np.nanmin(points[..., 0]))
+    from pxr import Gf, Tf, UsdGeom
 
     def fill(stage, root):
-        for k, (m, name) in enumerate(zip(motions, names)):
-            _figure(stage, f"{ROOT}/{Tf.MakeValidIdentifier(name)}", m, figure_height(m), offset=(k * step, 0.0, 0.0))
+        for k, (m, name) in enumerate(zip(items, names)):
+            where, offset = f"{ROOT}/{Tf.MakeValidIdentifier(name)}", (k * step, 0.0, 0.0)
+            if skeletal:
+                _figure(stage, where, m, figure_height(m), offset=offset)
+            else:
+                define_points(stage, where, m)
+                UsdGeom.XformCommonAPI(stage.GetPrimAtPath(where)).SetTranslate(Gf.Vec3d(*offset))
 
-    write_stage(path, fill, fps=first.fps, n_frames=frames, meters_per_unit=stage_units(first.units, h),
-                force=force, inputs=inputs)
+    write_stage(path, fill, fps=first.fps, n_frames=max(m.n_frames for m in items),
+                meters_per_unit=stage_units(first.units, size if skeletal else None), force=force, inputs=inputs)
 
 
 def _figure(stage, path: str, motion: Motion, h: float, offset=(0.0, 0.0, 0.0)) -> None:

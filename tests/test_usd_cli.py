@@ -1,0 +1,89 @@
+"""The command line's USD scenes: a model's reconstruction and a project's result with each component
+motion beside it (``--components``), and the refusals."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rtedit import pipeline
+from rtedit.cli import main
+from rtedit.edit.operations import Scale
+from rtedit.edit.project import Project, load_project, save_project
+from rtedit.edit.settings import Decomposition, PostOptions, Preparation, Settings
+from rtedit.edit.stack import EditStack
+from rtedit.io import load
+from rtedit.io.bvh_writer import write_bvh
+from rtedit.io.usd_stage import validation_errors
+from rtedit.motion.kinematics import height, positions
+from rtedit.synth import generate
+
+pytest.importorskip("pxr", reason='usd-core is not installed (pip install -e ".[usd]")')
+
+
+def _figures(path) -> dict:
+    """Every figure of a stage: its joint positions per frame in the stage's world (offsets applied)."""
+    from pxr import Usd, UsdGeom, UsdSkel
+    stage = Usd.Stage.Open(str(path))
+    cache = UsdSkel.Cache()
+    out = {}
+    for root in stage.GetDefaultPrim().GetChildren():
+        skel = UsdSkel.Skeleton(stage.GetPrimAtPath(root.GetPath().AppendChild("Skeleton")))
+        query = cache.GetSkelQuery(skel)
+        frames = query.GetAnimQuery().GetJointTransformTimeSamples()
+        offset = np.array(UsdGeom.Xformable(root).ComputeLocalToWorldTransform(0).ExtractTranslation())
+        out[root.GetName()] = np.array([np.array(query.ComputeJointSkelTransforms(Usd.TimeCode(f)))[:, 3, :3]
+                                        for f in frames]) + offset
+    return out
+
+
+@pytest.fixture(scope="module")
+def clips(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("clips")
+    paths = []
+    for style in ("walk", "sneak"):
+        write_bvh(generate(style, cycles=1), folder / f"{style}.bvh")
+        paths.append(str(folder / f"{style}.bvh"))
+    return paths
+
+
+def test_decompose_writes_the_reconstruction_and_each_component_side_by_side(clips, tmp_path):
+    from rtedit.decompose.ica import MotionICA
+    from rtedit.decompose.prepare import join
+    out = tmp_path / "model.usdc"
+    assert main(["decompose", *clips, "-k", "3", "--seed", "0", "-o", str(out), "--components"]) == 0
+    figures = _figures(out)
+    assert list(figures) == ["Result", "C1", "C2", "C3"]
+    model = MotionICA(3, random_state=0).fit(join([load(p) for p in clips]))
+    h = height(load(clips[0]))
+    for k in range(3):
+        want = positions(model.component_motion(k))
+        got = figures[f"C{k + 1}"]
+        shift = got[0, 0] - want[0, 0]
+        assert shift[0] > 0 and np.allclose(shift[1:], 0, atol=1e-6 * h)  # its own place along X
+        assert np.abs(got - shift - want).max() < 1e-5 * h, f"component {k + 1}"
+    assert validation_errors(out) == []
+
+
+def test_apply_writes_the_edited_result_and_its_components(clips, tmp_path):
+    settings = Settings(prepare=Preparation(facing="none"), decomposition=Decomposition(3, seed=1),
+                        post=PostOptions(filter=False, bone_lengths=False, foot_ik=False))
+    project = tmp_path / "p.json"
+    save_project(Project(clips, settings, EditStack([Scale(1, 2.0, None, fade=0.0)])), project)
+    out = tmp_path / "edited.usda"
+    assert main(["apply", str(project), "-o", str(out), "--components"]) == 0
+    outcome = pipeline.run_project(load_project(project))
+    figures = _figures(out)
+    assert list(figures) == ["Result", "C1", "C2", "C3"]
+    h = height(outcome.result)
+    assert np.abs(figures["Result"] - positions(outcome.result)).max() < 1e-5 * h
+    edited = outcome.model.data_.decode(outcome.model.component_matrix([1], outcome.edited.sources))
+    got = figures["C2"]
+    assert np.abs(got - (got[0, 0] - positions(edited)[0, 0]) - positions(edited)).max() < 1e-5 * h
+    assert load(out).n_frames == outcome.result.n_frames  # rtedit reads the result back
+
+
+def test_components_without_a_usd_output_is_refused_before_any_work(clips, tmp_path, capsys):
+    assert main(["decompose", *clips, "-k", "3", "-o", str(tmp_path / "m.npz"), "--components"]) == 1
+    assert "--components writes the component motions" in capsys.readouterr().err
+    assert not (tmp_path / "m.npz").exists()
