@@ -10,7 +10,7 @@ import time
 import numpy as np
 from gui_scenarios import screenshot, show
 
-SIZES = {"weight": (1280, 720), "playing": (1280, 720)}
+SIZES = {"weight": (1280, 720), "playing": (1280, 720), "continuum": (1280, 720)}
 
 
 def make_session(name, workdir):
@@ -96,3 +96,54 @@ def scenario_playing(ctx, app, out):
     ctx.yield_(5)
     app.probe["enabled"] = True
     _save_screen(ctx, app, "face_demo_grid.png")
+
+
+def _cells(app) -> list:
+    """The main view's pixels cut into its face cells (A, B, the result), as drawn last."""
+    img = app.probe["main_pixels"]
+    out = []
+    for v in app.views.main_views_drawn:
+        x, y, w, h = v.viewport
+        out.append(img[y:y + h, x:x + w].astype(int))
+    return out
+
+
+def scenario_continuum(ctx, app, out):
+    """The Face panel plays the interpolation continuum on the result: at lambda 0 the result is A, half a
+    take later lambda 1, the emotion in full, as the core computes it; the edit and its mix stay as set."""
+    from dataclasses import replace
+
+    from rtedit.app.actions import duration
+    from rtedit.edit.face_emotion import transfer_emotion
+    from rtedit.edit.stack import EditStack
+    s, faces = app.session, app.views.faces
+    app.ui.playback.playing = False
+    app.ui.playback.time = 0.0
+    _wait_drawn(ctx, app, "main_pixels")
+    _wait_drawn(ctx, app, "face_pixels")
+    ctx.yield_(3)
+    a, b, result = _cells(app)
+    out["off_result_minus_a"] = float(np.abs(result - a).mean())  # the transfer's own mix: not A
+    show(ctx, "Face")
+    amount, processed = s.state.amount, s.results.processed
+    ctx.item_check("**/play the continuum")
+    ctx.yield_(3)
+    out["lambda_at_0"] = faces.shown_amount
+    out["coeff_result_minus_a_at_0"] = float(np.abs(faces.result.coefficients(0.0)
+                                                    - faces.sides[0].coefficients(0.0)).max())
+    a, b, result = _cells(app)
+    out["on_result_minus_a"] = float(np.abs(result - a).mean())
+    half = duration(s) / 2
+    app.ui.playback.time = half
+    ctx.yield_(3)
+    out["lambda_at_half"] = faces.shown_amount
+    records = EditStack(list(s.state.records)).replay(s.results.model)
+    full = transfer_emotion(s.results.model, replace(s.state.transfer, amount=1.0), records).sources
+    out["coeff_vs_core_at_half"] = float(np.abs(faces.result.sources - full).max())
+    out["amount_kept"] = s.state.amount == amount and s.results.processed is processed
+    ctx.item_uncheck("**/play the continuum")
+    ctx.yield_(3)
+    out["lambda_off"] = faces.shown_amount
+    mixed = transfer_emotion(s.results.model, s.state.transfer, records).sources
+    out["sources_back"] = float(np.abs(faces.result.sources - mixed).max())
+    _save_screen(ctx, app, "face_continuum.png")

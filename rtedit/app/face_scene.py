@@ -4,13 +4,17 @@ A session whose model is fitted on marker takes that a face rig knows
 (:func:`~rtedit.render.face_views.rig_for`: rtedit's layout, OpenFace's 68
 landmarks) is drawn as faces: A (the base take) and B (the emotion's take)
 reconstructed from the edited sources with the live weights and offsets,
-side by side like the paper's Fig. 5 and 6, with the processed result (the
-transfer) beside them; the Face panel's face carries the selected
-component's influence as a heat map (the component grid drawn as faces is
+side by side like the paper's Fig. 5 and 6, with the result beside them;
+the Face panel's face carries the selected component's influence as a heat
+map (the component grid drawn as faces is
 :class:`~rtedit.app.scenes.EditorScenes`'s, which the Components panel
 reads). Tracks are rebuilt only when the results change (a model, edit
-records, a processed result); weights and offsets are written into them in
-place each frame, so a slider costs k numbers on the next frame.
+records, the transfer's settings other than its mix); weights, offsets and
+the mix are written into them in place each frame, so a slider costs k
+numbers on the next frame. The result of an emotion transfer on A's timing
+is drawn from its sources at lambda, ``base + lambda step``
+(:class:`~rtedit.edit.face_emotion.EmotionTransfer`), so the mix and the
+interpolation continuum (0: A, 1: A with B's emotion in full) play live.
 """
 
 from __future__ import annotations
@@ -34,8 +38,13 @@ class FaceScene:
         self.rig = None
         self.key = None
         self.sides: list = []       # A, B (FaceModelTrack)
-        self.result = None          # the processed result (FaceMarkerTrack)
-        self.result_motion = None
+        self.result = None          # the result (FaceModelTrack from a transfer, else FaceMarkerTrack)
+        self.result_key = None
+        self.edited = None          # the edit records' EditResult (A's and B's sources)
+        self.continuum = False      # the result plays the interpolation continuum (set by the Face panel)
+        self.shown_amount = None    # lambda the result shows while it plays the continuum
+        self.applied_amount = None  # lambda of the result's sources now
+        self._steps = None          # (base, step) of an emotion transfer drawn from its sources
         self.heat = None            # the Face panel's face
         self.heat_key = None
         self.cameras: dict = {}     # framing per purpose and cell size
@@ -68,19 +77,23 @@ class FaceScene:
             self._release(([self.heat] if self.heat else []) + self.sides)
             self.key = key
             self.cameras, self.views = {}, {}
-            edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
+            self.edited = EditStack(list(s.state.records)).replay(model, load_model=load_model)
             fd = model.data_
             names = list(s.names) + [""] * len(fd.frame_ranges)
             self.sides = []
             for i, (a, b) in enumerate(fd.frame_ranges[:2]):
-                self.sides.append(FaceModelTrack(self.ctx, model, self.rig, take=i, sources=edited.sources[a:b],
-                                                 label=f"{'AB'[i]}: {names[i]}"))
+                self.sides.append(FaceModelTrack(self.ctx, model, self.rig, take=i,
+                                                 sources=self.edited.sources[a:b], label=f"{'AB'[i]}: {names[i]}"))
             self.heat = self.sides[0].alias()  # A again (its mesh, one set of passes), with the heat map
             self.heat_key = None
-        if s.results.processed is not self.result_motion:
+        spec = s.state.transfer
+        result_key = (key, None if spec is None else replace(spec, amount=1.0),
+                      None if spec is not None else s.results.processed)
+        if result_key != self.result_key:
             self._release([self.result] if self.result else [])
-            self.result, self.result_motion = None, s.results.processed
-            self.result = self._result_track(model, s.results.transfer, self.result_motion)
+            self.result_key, self.result, self._steps = result_key, None, None
+            self.result = self._result_track(model, spec, s.results.processed)
+            self.shown_amount = self.applied_amount = None
         members = tuple(selected_members)
         if members != self.heat_key and self.heat is not None:
             self.heat_key = members
@@ -88,32 +101,60 @@ class FaceScene:
                                      else None)
         self._live_weights()
 
-    def _result_track(self, model, transfer, motion):
-        """The processed result as a face: from the emotion transfer's sources on A's head motion when it
-        kept A's timing (k numbers a frame, as A and B, drawn from the components as they are), else
-        the result's markers through the rig's map; ``None`` when it is not markers."""
+    def _result_track(self, model, spec, processed):
+        """The result as a face. With an emotion transfer on A's timing: its sources on A's head motion
+        (k numbers a frame, as A and B, drawn from the components as they are), the transfer made here at
+        lambda 1 on the edit records' sources, so that the mix and the continuum are ``base + lambda step``
+        and the live weights and offsets act on it as on A and B (a scale or an offset of the sources
+        commutes with the transfer). Else the processed result's markers through the rig's map; ``None``
+        when there are none."""
         label = "result: A with B's emotion"
-        sources = getattr(transfer, "sources", None)
-        if (getattr(transfer, "model", None) is model and sources is not None
-                and transfer.figures.get("timing") == "base"):
-            return FaceModelTrack(self.ctx, model, self.rig, take=0, sources=sources, label=label)
-        if motion is None or getattr(motion, "kind", "") != "markers":
+        if spec is not None and spec.timing == "base" and len(model.data_.frame_ranges) >= 2:
+            from rtedit.edit.face_emotion import transfer_emotion
+            from rtedit.errors import RteditError
+            try:
+                full = transfer_emotion(model, replace(spec, amount=1.0), self.edited)
+            except RteditError as e:
+                self.session.report(f"face view: {e}")
+                return None
+            self._steps = (full.sources - full.step, full.step)
+            return FaceModelTrack(self.ctx, model, self.rig, take=0, sources=full.sources, label=label)
+        if processed is None or getattr(processed, "kind", "") != "markers":
             return None
         from rtedit.render.face_views import on_rig
-        points, _ = on_rig(motion, self.rig)
-        return FaceMarkerTrack(self.ctx, points, self.rig, label=label)
+        points, _ = on_rig(processed, self.rig)
+        return FaceMarkerTrack(self.ctx, points, self.rig, label="result")
 
     def _live_weights(self) -> None:
         s = self.session
         w, o = np.asarray(s.state.weights, dtype=np.float64), np.asarray(s.state.offsets, dtype=np.float64)
-        for tr in self.sides:
+        for tr in self.sides + ([self.result] if self._steps is not None else []):
             if w.size and tr.weights.shape == w.shape:
                 tr.weights[:] = w
                 tr.offsets[:] = o
 
+    def can_play_continuum(self) -> bool:
+        """Whether the result plays the continuum live (an emotion transfer on A's timing)."""
+        return self._steps is not None
+
+    def _play_continuum(self, time_s: float) -> None:
+        """The result's sources at lambda: swept 0 -> 1 -> 0 over A's length while :attr:`continuum` is on
+        (:attr:`shown_amount`), else the edit's own mix."""
+        from rtedit.app.actions import duration
+        if self._steps is None:
+            return
+        self.shown_amount = (0.5 - 0.5 * np.cos(2 * np.pi * time_s / max(duration(self.session), 1e-6))
+                             if self.continuum else None)
+        lam = self.session.state.amount if self.shown_amount is None else self.shown_amount
+        if lam != self.applied_amount:
+            base, step = self._steps
+            self.result.sources = base + lam * step
+            self.applied_amount = lam
+
     def prepare(self, renderer, time_s: float) -> None:
         """Every face track's frame at ``time_s`` and its compute passes, before anything is drawn."""
         from rtedit.render import face_layer
+        self._play_continuum(time_s)
         for tr in self.sides + [t for t in (self.result,) if t is not None]:
             tr.current = min(time_s * tr.fps, tr.n_frames - 1)
             tr.set_frame(tr.current)
@@ -168,5 +209,6 @@ class FaceScene:
 
     def _release_all(self) -> None:
         self._release([self.heat, self.result] + self.sides)
-        self.sides, self.result, self.result_motion, self.heat = [], None, None, None
+        self.sides, self.result, self.heat = [], None, None
+        self._steps, self.shown_amount, self.result_key = None, None, None
         self.heat_key = None

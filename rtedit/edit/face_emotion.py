@@ -181,6 +181,10 @@ class EmotionTransfer:
         For each frame of the result, the matching frame of the other take.
     sources : ndarray of shape (n_frames, k)
         ``u'`` on the kept timeline.
+    step : ndarray of shape (n_frames, k)
+        What lambda = 1 adds to the base's sources: the interpolation
+        continuum's sources at lambda are ``sources + (lambda - amount) * step``
+        (0 gives the base, 1 the other take's emotion).
     figures : dict
         :func:`region_figures` plus ``align_signal``, ``timing``, ``amount``,
         ``mix_percent``, ``units``.
@@ -193,6 +197,7 @@ class EmotionTransfer:
     scores: np.ndarray
     warp: np.ndarray
     sources: np.ndarray
+    step: np.ndarray
     figures: dict
 
     def summary(self) -> dict:
@@ -252,9 +257,10 @@ def transfer_emotion(model: MotionICA, spec: TransferSpec = TransferSpec(), edit
         style_part, warp_map, offset, style_x = ub[:, comps], a_at_b, other.start, xb
         head = None if base.head is None else _sample_head(base.head, a_at_b)
     n = ua.shape[0]
-    w = amount_window(spec, n, offset, int(round(spec.fade * fd.fps)), "take")
-    u_new = ua.copy()
-    u_new[:, comps] += w[:, None] * (style_part - ua[:, comps])
+    step = np.zeros_like(ua)
+    step[:, comps] = amount_window(replace(spec, amount=1.0), n, offset, int(round(spec.fade * fd.fps)),
+                                   "take")[:, None] * (style_part - ua[:, comps])
+    u_new = ua + spec.amount * step
     x_new = model.inverse_transform(u_new) if pure else xa + (u_new - ua) @ model.mixing_.T
     shape = (n, -1, 3)
     stabilised = replace(base.motion, positions=x_new.reshape(shape))
@@ -267,7 +273,7 @@ def transfer_emotion(model: MotionICA, spec: TransferSpec = TransferSpec(), edit
                              analysed_regions(base.motion))
     figures.update(align_signal=label, timing=spec.timing, amount=float(spec.amount),
                    mix_percent=float(100 * spec.amount), units=base.motion.units)
-    return EmotionTransfer(out, stabilised, model, tuple(comps), scores, warp_map, u_new, figures)
+    return EmotionTransfer(out, stabilised, model, tuple(comps), scores, warp_map, u_new, step, figures)
 
 
 def translation(model: MotionICA, components="auto", *, source: int = 0, target: int = 1, amount: float = 1.0,

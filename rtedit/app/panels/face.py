@@ -4,7 +4,9 @@ For marker models that a face rig knows (rtedit's layout, OpenFace's 68
 landmarks): the main view then shows A, B and the result as faces side by
 side (the paper's Fig. 5 and 6). Here: the heat map on or off, the markers
 on or off, the Components panel's cells as faces, and the emotion's mix in
-percent once B's emotion is transferred onto A (the paper's lambda).
+percent once B's emotion is transferred onto A (the paper's lambda), with
+the interpolation continuum played on the result (0 to 100 % and back over
+the take, shown only).
 """
 
 from __future__ import annotations
@@ -52,3 +54,13 @@ def _mix(s: Session, ui: UiState) -> None:
     imgui.set_next_item_width(-110)
     changed, percent = imgui.slider_float("emotion mix", 100.0 * s.state.amount, 0.0, 100.0, "%.0f %%")
     actions.live_edit(s, ui, changed, lambda: s.state.with_amount(percent / 100.0))
+    faces = ui.views.faces
+    if faces.can_play_continuum():
+        _, ui.playback.animate_amount = imgui.checkbox("play the continuum", ui.playback.animate_amount)
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("the result sweeps from A (0 %) to A with B's emotion (100 %) and back over the take "
+                              "while playing: only the view changes; Export writes the mix set here")
+        faces.continuum = ui.playback.animate_amount
+        if faces.shown_amount is not None:
+            imgui.same_line()
+            imgui.text(f"result at {100 * faces.shown_amount:.0f} %")
