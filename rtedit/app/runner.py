@@ -105,8 +105,7 @@ class EditorApp:
             return
         ui.inputs_seen = id(s.state.inputs)
         ui.range = None
-        suggested = s.suggested_components()
-        ui.selected = suggested[0] if suggested else None
+        ui.selected = s.first_selection()
         if ui.views is not None and ui.views.faces.active():  # faces: the Face panel in front
             for w in self.windows():
                 if chrome.panel_name(w.label) == "Face":

@@ -22,8 +22,16 @@ from rtedit.edit.stack import EditStack
 from rtedit.render.camera import PRESETS
 from rtedit.render.compose import View, footprint, frame_view, lane_offsets
 from rtedit.render.layers import PALETTE
+from rtedit.decompose.particles import is_particles
+from rtedit.render.particle_layer import ParticleLayer
+from rtedit.render.particle_tracks import is_particle_model
 from rtedit.render.tracks import ModelTrack, MotionTrack
-from rtedit.render.views import COLOURS, component_grid
+from rtedit.render.views import COLOURS, component_grid, model_track, track_for
+
+
+def _drawn_whole(motion) -> bool:
+    """Whether the main view draws ``motion`` as it is: a skeleton, or particles (markers are faces or the grid)."""
+    return hasattr(motion, "skeleton") or is_particles(motion)
 
 
 class EditorScenes:
@@ -51,6 +59,7 @@ class EditorScenes:
         self.inputs_key = None
         self.lane_yaw = PRESETS["three-quarter"][0]  # the view the lanes run across
         self.lanes: list = []  # world offsets of the lanes of A, (B,) and the result
+        self.trails = False  # particles: their trajectories and the plume's top in the main view
 
     # ----- rebuilding ------------------------------------------------------------------------
     def update(self, main_size, grid_size) -> None:
@@ -82,8 +91,8 @@ class EditorScenes:
     def _rebuild_inputs(self) -> None:
         s = self.session
         self._release(self.inputs)
-        self.inputs = [MotionTrack(self.ctx, m, label=f"{'AB'[i] if i < 2 else i + 1}: {n}", color=COLOURS[i % 2])
-                       for i, (m, n) in enumerate(zip(s.motions, s.names)) if hasattr(m, "skeleton")][:2]
+        self.inputs = [track_for(self.ctx, m, label=f"{'AB'[i] if i < 2 else i + 1}: {n}", color=COLOURS[i % 2])
+                       for i, (m, n) in enumerate(zip(s.motions, s.names)) if _drawn_whole(m)][:2]
         self.main_camera = None
         self._lay_lanes()
 
@@ -131,7 +140,8 @@ class EditorScenes:
         model = s.results.model
         self._release([self.preview] if self.preview else [])
         self.preview = None
-        if model.data_.representation != "points":
+        particles = is_particle_model(model)
+        if model.data_.representation != "points" and not particles:
             return
         try:
             sources = self._base_sources()
@@ -140,8 +150,9 @@ class EditorScenes:
             return
         clip = model.data_.clips[0] if getattr(model.data_, "clips", None) else None
         turn = None if clip is None else (clip.turned_by, clip.motion.root_positions[0])  # the file's frame
-        self.preview = ModelTrack(self.ctx, model, sources=sources, frames=model.data_.frame_ranges[0],
-                                  keep_residual=True, label="result (preview)", color=PALETTE["result"], turn=turn)
+        self.preview = model_track(self.ctx, model, sources=sources, frames=model.data_.frame_ranges[0],
+                                   keep_residual=not particles, label="result (preview)", color=PALETTE["result"],
+                                   turn=turn)
         self._place_results()
 
     def _rebuild_processed(self) -> None:
@@ -149,8 +160,8 @@ class EditorScenes:
         self._release([self.processed] if self.processed else [])
         self.processed = None
         self.processed_motion = s.results.processed
-        if self.processed_motion is not None and hasattr(self.processed_motion, "skeleton"):
-            self.processed = MotionTrack(self.ctx, self.processed_motion, label="result", color=PALETTE["result"])
+        if self.processed_motion is not None and _drawn_whole(self.processed_motion):
+            self.processed = track_for(self.ctx, self.processed_motion, label="result", color=PALETTE["result"])
             self._place_results()
 
     def _rebuild_grid(self, size) -> None:
@@ -189,10 +200,12 @@ class EditorScenes:
         o = np.asarray(s.state.offsets, dtype=np.float64)
         if w.size == 0:
             return
+        anchor = s.state.scale_anchor
         for tr in ([self.preview] if self.preview else []) + [v.tracks[0] for v in self.grid]:
             if tr.weights.shape == w.shape:
                 tr.weights[:] = w
-                tr.offsets[:] = o
+                # Scales about frame F: u' = u(F) + w (u - u(F)) = w u + (1 - w) u(F).
+                tr.offsets[:] = o if anchor is None else o + (1.0 - w) * tr.sources[anchor]
 
     def _release(self, tracks) -> None:
         for tr in tracks:
@@ -215,9 +228,15 @@ class EditorScenes:
         camera = camera or self.main_camera
         if not tracks or camera is None:
             return []
+        for tr in tracks:
+            if isinstance(tr.layer, ParticleLayer):
+                tr.layer.show_trails = self.trails
         key = (tuple(id(t) for t in tracks), tuple(size))
         if self._main_key != key:
+            # The same inputs with another result (the preview, the processed one): the ground stays put.
+            kept = self._main_view.floor if self._main_key and self._main_key[0][:len(self.inputs)] == key[0][
+                :len(self.inputs)] else None
             self._main_key = key
-            self._main_view = View(tracks, camera, (0, 0) + tuple(size))
+            self._main_view = View(tracks, camera, (0, 0) + tuple(size), floor=kept)
         self._main_view.camera, self._main_view.follow = camera, follow
         return [self._main_view]

@@ -107,12 +107,19 @@ class EditState:
         return (tuple(id(i) for i in self.inputs), self.settings.prepare, self.settings.decomposition,
                 id(self.model))
 
+    @property
+    def scale_anchor(self) -> int | None:
+        """The frame the live scales are about: the first for particles (an explosion keeps its start), else none."""
+        from rtedit.decompose.particles import is_particles
+        return 0 if self.inputs and is_particles(self.inputs[0].data) else None
+
     def edit_records(self) -> list[Edit]:
         """The weights and offsets as records, then the other records (what a project saves)."""
         out: list[Edit] = []
+        anchor = self.scale_anchor
         for i, w in enumerate(self.weights):
             if w != 1.0:
-                out.append(Scale(i, float(w)))
+                out.append(Scale(i, float(w), anchor=anchor))
         for i, c in enumerate(self.offsets):
             if c != 0.0:
                 out.append(Translate(i, float(c)))
@@ -151,6 +158,7 @@ class Session:
         self.errors: list[str] = []
         self.messages: list[str] = []
         self.autosave = autosave
+        self._height_of = (None, None)  # a particle model and its plume-height component (first_selection)
         self.version = 0            # bumps when results change: views rebuild
         self.busy = ""              # what the worker is doing, for a progress indicator
         self._models: dict = {}     # decomposition key -> (model, scores)
@@ -403,6 +411,20 @@ class Session:
         """Change settings that keep the model (post-processing, playback, names)."""
         self.apply(replace(self.state, settings=settings), record_undo=record_undo)
 
+    def first_selection(self) -> int | None:
+        """The component selected when inputs open: the suggested style, or for particles the plume's height."""
+        suggested = self.suggested_components()
+        if suggested:
+            return suggested[0]
+        model = self.results.model
+        from rtedit.decompose.particles import ParticleData
+        if model is None or not isinstance(model.data_, ParticleData):
+            return None
+        if self._height_of[0] is not model:
+            from rtedit.analysis.plume import component_features
+            self._height_of = (model, component_features(model)["best"]["height"]["component"] - 1)
+        return self._height_of[1]
+
     def suggested_components(self) -> tuple:
         from rtedit.decompose.style_scores import auto_components
         if self.results.scores is None:
@@ -503,9 +525,10 @@ class Session:
         """Whole-clip scales and translations before any other record become the live weights and offsets."""
         k = self.results.model.n_components_
         weights, offsets, rest = [1.0] * k, [0.0] * k, []
+        anchor = state.scale_anchor
         for r in records:
-            if isinstance(r, Scale) and r.frames is None and r.component < k and weights[r.component] == 1.0 \
-                    and not rest:
+            if isinstance(r, Scale) and r.frames is None and r.anchor == anchor and r.component < k \
+                    and weights[r.component] == 1.0 and not rest:
                 weights[r.component] = r.factor
             elif isinstance(r, Translate) and r.frames is None and r.component < k and not rest:
                 offsets[r.component] = r.amount

@@ -16,11 +16,12 @@ def has_display() -> bool:
 
 def add_demo(sub) -> None:
     p = sub.add_parser("demo", help="open the editor on the built-in walk and sneak with the sneaky walk playing; "
-                                    "demo face opens it on the built-in neutral and sad face takes (--out DIR "
-                                    "writes them), demo explosion --out DIR writes the built-in explosion")
+                                    "demo face opens it on the built-in neutral and sad face takes, demo explosion on the built-in "
+                                    "explosion with its height component scaled about the first frame (--out DIR "
+                                    "writes them instead)")
     p.add_argument("what", nargs="?", choices=["face", "explosion", "library"], default=None,
                    help="face: the synthetic face takes (one sentence in five emotions) instead of the gaits; "
-                        "explosion: the simulated explosion's particles (NPZ and a PLY sequence)")
+                        "explosion: the simulated explosion's particles (with --out: NPZ and a PLY sequence)")
     p.add_argument("--headless", metavar="OUT.mp4", nargs="?", const="rtedit-demo.mp4", default=None,
                    help="render the demo to a video instead of opening the editor (default rtedit-demo.mp4)")
     p.add_argument("--out", metavar="DIR", default=None,
@@ -58,28 +59,17 @@ def run_demo(args) -> int:
         from rtedit.cli.usage import UsageError
         raise UsageError("--particles goes with 'rtedit demo explosion'")
     if args.what == "explosion":
-        if args.headless is not None:
-            raise RteditError("rtedit demo explosion --headless: the demo does not draw particles yet; "
-                              "rtedit demo explosion --out DIR writes them, rtedit render DIR/explosion.npz draws them")
-        if args.out is None:
-            raise RteditError("rtedit demo explosion needs --out DIR (it writes explosion.npz and the PLY sequence "
-                              "explosion.####.ply there)")
-        from rtedit.cli.commands import run_demo_explosion_files
-        return run_demo_explosion_files(args)
+        if args.out is not None:
+            from rtedit.cli.commands import run_demo_explosion_files
+            return run_demo_explosion_files(args)
+        return _open_or_render(args, lambda: demo_explosion_session(args.seed, args.particles),
+                               render_explosion_demo_video, "rtedit-demo-explosion.mp4", "explosion demo")
     if args.what == "face":
         if args.out is not None:
             from rtedit.cli.commands import run_demo_face_files
             return run_demo_face_files(args)
-        if args.headless is None and has_display():
-            from rtedit.app.runner import run
-            run(demo_face_session(args.seed))
-            return 0
-        out = args.headless or "rtedit-demo-face.mp4"
-        _check_video(out, args.force)
-        if args.headless is None:
-            print(f"rtedit: no display: rendering the face demo to {out} instead", file=sys.stderr)
-        render_face_demo_video(demo_face_session(args.seed), out, force=args.force)
-        return 0
+        return _open_or_render(args, lambda: demo_face_session(args.seed), render_face_demo_video,
+                               "rtedit-demo-face.mp4", "face demo")
     if args.out is not None:
         from rtedit.cli.commands import run_demo_files
         return run_demo_files(args)
@@ -92,6 +82,61 @@ def run_demo(args) -> int:
         print(f"rtedit: no display: rendering the demo to {out} instead", file=sys.stderr)
     render_demo_video(demo_session(args.seed, args.cycles), out, force=args.force)
     return 0
+
+
+def _open_or_render(args, session, render, default_video: str, what: str) -> int:
+    """The editor on ``session()`` when there is a display and no ``--headless``, else ``render`` it to a video."""
+    if args.headless is None and has_display():
+        from rtedit.app.runner import run
+        run(session())
+        return 0
+    out = args.headless or default_video
+    _check_video(out, args.force)
+    if args.headless is None:
+        print(f"rtedit: no display: rendering the {what} to {out} instead", file=sys.stderr)
+    render(session(), out, force=args.force)
+    return 0
+
+
+EXPLOSION_SCALE = 1.5  # the demo's scale of the plume's height component, about the first frame
+
+
+def demo_explosion_session(seed: int = 0, particles: int | None = None):
+    """A session on the built-in explosion, decomposed (k = 5), its height component scaled about the first frame."""
+    from dataclasses import replace
+
+    from rtedit.app.session import Session
+    from rtedit.edit.settings import Decomposition, Settings
+    from rtedit.synth.explosion import explosion
+    session = Session()
+    session.open_motions([explosion(50_000 if particles is None else particles, seed=seed)], ["explosion"],
+                         Settings(decomposition=Decomposition(5, seed=seed)))
+    session.wait(120.0)
+    height = session.first_selection()
+    if height is not None:
+        weights = list(session.state.weights)
+        weights[height] = EXPLOSION_SCALE
+        session.apply(replace(session.state, weights=tuple(weights)), record_undo=False)
+    session.set_baseline()
+    session.wait(120.0)
+    return session
+
+
+def render_explosion_demo_video(session, path: str, *, force: bool = False) -> None:
+    """The explosion demo (the original, and its height scaled about the first frame) side by side, headless."""
+    from rtedit.render import encode
+    from rtedit.render.context import headless_context
+    from rtedit.render.views import motions_view
+    kind = encode.output_format(path)
+    _check_video(path, force)
+    ctx = headless_context()
+    size = encode.DEFAULT_SIZE[kind]
+    items = [session.motions[0], session.results.processed]
+    height = session.first_selection()
+    views = motions_view(ctx, items, size, labels=["original", f"component {height + 1} (height) x{EXPLOSION_SCALE:g} "
+                                                               "about frame 0"], follow=False)
+    _write_demo_video(ctx, views, size, kind, items[0].duration, path, force)
+    session.close()
 
 
 def demo_face_session(seed: int = 0):

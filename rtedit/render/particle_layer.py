@@ -175,7 +175,8 @@ def sprite_size(samples: np.ndarray) -> float:
     of their extent, ``extent / n ** (1/3)``: neighbours' sprites overlap,
     so a plume reads as a body of fire and smoke at any count.
     """
-    extent = float(np.ptp(samples.reshape(-1, 3), axis=0).max())
+    some = samples[:: max(1, samples.shape[0] // 24)]  # some 24 frames spread over the clip
+    extent = float(np.ptp(some.reshape(-1, 3), axis=0).max())
     return SPRITE_SCALE * extent / max(samples.shape[1], 1) ** (1.0 / 3.0)
 
 

@@ -17,6 +17,8 @@ Particles without a temperature are drawn in the ramp's orange.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from rtedit.decompose.particles import is_particles
@@ -42,7 +44,11 @@ def _shown(motion, rows: tuple):
 
 
 def _range(temperature, alive) -> tuple:
-    return (0.0, 1.0) if temperature is None else temperature_range(temperature, alive)
+    """``(cold, hot)`` of the recorded temperatures, measured on some 24 frames spread over them."""
+    if temperature is None:
+        return 0.0, 1.0
+    step = max(1, temperature.shape[0] // 24)
+    return temperature_range(temperature[::step], None if alive is None else alive[::step])
 
 
 def temperature_basis(model, rows: tuple) -> np.ndarray | None:
@@ -70,24 +76,38 @@ def _births(layer: ParticleLayer, followed: np.ndarray) -> np.ndarray:
     return np.zeros(followed.size) if layer.lifetimes is None else layer.lifetimes[followed, 0]
 
 
+@lru_cache(maxsize=4)
+def _model_look(model, rows: tuple) -> tuple:
+    """What every track of ``model``'s ``rows`` draws alike (the grid's cells share it): the temperature basis
+    (n, k + 1), ``(cold, hot)``, the lifetimes, the sprite size and the temperature's residual (frames, n)."""
+    fd = model.data_
+    temperature, alive = _shown(fd.reference, rows)
+    basis = temperature_basis(model, rows)
+    if basis is None:
+        basis = np.zeros((fd.reference.n_points, model.n_components_ + 1))
+        basis[:, 0] = UNKNOWN
+    residual = None if temperature is None else temperature - basis[:, 0] - model.sources_[slice(*rows)] @ basis[:, 1:].T
+    positions = fd.reference.positions[slice(*rows)]
+    return basis, _range(temperature, alive), lifetimes(fd.reference, rows), sprite_size(positions), residual
+
+
 class ParticleModelTrack(ModelTrack):
     """A model of particles through the GPU path, as sprites (see :class:`~rtedit.render.tracks.ModelTrack`)."""
 
     _trails_key = None
 
     def _point_layer(self, ctx, mean, mixing, samples, point_size, label):
-        temperature, alive = _shown(self.model.data_.reference, self.rows)
-        basis = temperature_basis(self.model, self.rows)
-        if basis is None:
-            basis = np.zeros((mean.shape[0], self.k + 1))
-            basis[:, 0] = UNKNOWN
-        cold, hot = _range(temperature, alive)
-        self.temperature_residual = None  # with the positions' residual, the temperature's: the view is the data
-        if self.residual is not None and temperature is not None:
-            self.temperature_residual = temperature - basis[:, 0] - self.model.sources_[slice(*self.rows)] @ basis[:, 1:].T
+        basis, (cold, hot), life, size, residual = _model_look(self.model, self.rows)
+        # With the positions' residual, the temperature's: the view is the data.
+        self.temperature_residual = residual if self.residual is not None else None
         recon = ParticleReconstruction(ctx, mean, mixing, basis, per_frame=self.residual is not None)
-        size = sprite_size(samples) if point_size is None else point_size
-        return ParticleLayer(recon, size, cold, hot, lifetimes(self.model.data_.reference, self.rows), label=label)
+        return ParticleLayer(recon, size if point_size is None else point_size, cold, hot, life, label=label)
+
+    def positions_of(self, t: float, every: int) -> np.ndarray:
+        """World positions of every ``every``-th particle at frame ``t`` (for framing), shape (m, 3)."""
+        mean, mixing = self._flat
+        p = mean.reshape(-1, 3)[::every] + mixing.reshape(-1, 3, self.k)[::every] @ self.coefficients(t)
+        return self._world(p + _lerp_rows(self.root, t), t)[:, :3]
 
     def set_frame(self, t: float) -> None:
         self.layer.frame = t
@@ -131,6 +151,10 @@ class ParticlePointsTrack(PointsTrack):
         recon = ParticleReconstruction(ctx, np.zeros((points.n_points, 3)), per_frame=True)
         size = sprite_size(self.points) if point_size is None else point_size
         return ParticleLayer(recon, size, cold, hot, lifetimes(points, (0, points.n_frames)), label=label)
+
+    def positions_of(self, t: float, every: int) -> np.ndarray:
+        """World positions of every ``every``-th particle at frame ``t`` (for framing), shape (m, 3)."""
+        return self._world(_lerp_rows(self.points, t)[::every], t)[:, :3]
 
     def set_frame(self, t: float) -> None:
         self.layer.frame = t

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from rtedit.motion.motion import Motion
+from rtedit.render.camera import Camera, fit
 from rtedit.render.compose import View, arrange_in_lanes, camera_angles, frame_view, grid_viewports
 from rtedit.render.layers import PALETTE
 from rtedit.render.particle_tracks import ParticleModelTrack, ParticlePointsTrack, is_particle_model
@@ -64,12 +67,23 @@ def component_grid(ctx, model, size: tuple[int, int], *, camera: dict | None = N
                               color=PALETTE["result"]))
     titles = component_titles(model, members)
     if is_particle_model(model):  # a component's particles can go far from the plume: each cell framed on its own
-        cams = [frame_view([tr], cells[0][2:], follow=False, **(camera or {})) for tr in tracks]
+        cams = [particle_camera(tr, cells[0][2:], camera) for tr in tracks]
         return [View([tr], cam, cell, title=title, ground=ground, follow=False)
                 for tr, cam, cell, title in zip(tracks, cams, cells, titles + ["reconstruction"])]
     cam = frame_view([tracks[-1]], cells[0][2:], **(camera or {}))
     return [View([tr], cam, cell, title=title, ground=ground)
             for tr, cell, title in zip(tracks, cells, titles + ["reconstruction"])]
+
+
+def particle_camera(track, size: tuple[int, int], camera: dict | None = None, frames: int = 12,
+                    particles: int = 5000) -> Camera:
+    """A fixed camera that shows a particle track over its clip, measured on some of its particles and frames."""
+    camera = camera or {}
+    yaw, pitch = camera_angles(camera.get("preset", "three-quarter"), camera.get("yaw"), camera.get("pitch"))
+    step = max(1, track.layer.recon.n_points // particles)
+    points = [track.positions_of(t, step) for t in np.linspace(0, track.n_frames - 1, frames)]
+    return fit(np.concatenate(points), yaw=yaw, pitch=pitch, aspect=size[0] / size[1],
+               fill=0.65).zoom(1.0 / camera.get("zoom", 1.0))
 
 
 def component_titles(model, members) -> list[str]:

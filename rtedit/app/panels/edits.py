@@ -78,6 +78,8 @@ def record_text(d: dict) -> str:
         details.append(f"frames {d['source'][0]}:{d['source'][1]} to frame {d['target']}")
     if "model" in d:
         details.append(f"from {Path(d['model']).name}, gain {d['gain']:.3g}")
+    if d.get("anchor") is not None:
+        details.append(f"about frame {d['anchor']}")
     if d.get("frames") is not None:
         details.append(f"frames {d['frames'][0]}:{d['frames'][1]}")
     if d.get("fade") and (d.get("frames") is not None or "source" in d):

@@ -5,7 +5,8 @@ the wheel zooms; F frames all (Home and End stay the playhead's start and
 end, as in the rest of the editor); keypad 1, 3, 7 look from the front, the
 side and the top, as in Blender. The toolbar (and a right-click menu on the
 view) has the presets of ``rtedit render --camera``, frame all, reset, follow
-the characters or stay fixed, and the frame-number overlay.
+the characters or stay fixed, the frame-number overlay and, for particles,
+their trails (``rtedit render --trails``).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 from rtedit.app import actions
 from rtedit.app.session import Session
 from rtedit.app.ui_state import UiState
+from rtedit.render.particle_layer import ParticleLayer
 
 PRESET_NAMES = (("three-quarter", "Three-quarter"), ("front", "Front"), ("side", "Side"), ("top", "Top"),
                 ("back", "Back"))
@@ -64,6 +66,12 @@ def _toolbar(ui: UiState, drawn) -> None:
         set_follow(ui, drawn, follow)
     _wrap(right, "Frame no.", check=True)
     ui.frame_overlay = imgui.checkbox("Frame no.", ui.frame_overlay)[1]
+    scenes = ui.views.scenes if ui.views is not None else None
+    if scenes is not None and any(isinstance(tr.layer, ParticleLayer) for v in drawn for tr in v.tracks):
+        _wrap(right, "Trails", check=True)
+        scenes.trails = imgui.checkbox("Trails", scenes.trails)[1]
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("the trajectories of some particles and the path of the plume's top (Fig. 12)")
 
 
 def _wrap(right: float, text: str, check: bool = False) -> None:
