@@ -87,3 +87,52 @@ def test_components_without_a_usd_output_is_refused_before_any_work(clips, tmp_p
     assert main(["decompose", *clips, "-k", "3", "-o", str(tmp_path / "m.npz"), "--components"]) == 1
     assert "--components writes the component motions" in capsys.readouterr().err
     assert not (tmp_path / "m.npz").exists()
+
+
+@pytest.fixture(scope="module")
+def face_takes(tmp_path_factory):
+    from rtedit.io import save
+    from rtedit.synth import face_take
+    folder = tmp_path_factory.mktemp("faces")
+    paths = []
+    for emotion in ("neutral", "sad"):
+        save(face_take(emotion, duration=1.0, seed=4).markers, folder / f"{emotion}.npz")
+        paths.append(str(folder / f"{emotion}.npz"))
+    return paths
+
+
+def test_a_face_result_is_the_face_mesh_the_markers_drive(face_takes, tmp_path):
+    from rtedit.face.rig import FaceRig
+    out, markers = tmp_path / "sad.usdc", tmp_path / "sad_markers.npz"
+    for path in (out, markers):
+        assert main(["edit", face_takes[1], "-k", "4", "--scale", "1:1.5", "-o", str(path)]) == 0
+    rig = FaceRig.default()
+    mesh, want = load(out), rig.deform(load(markers))
+    assert mesh.n_frames == want.shape[0] and mesh.n_points > rig.n_vertices  # the closed head's parts too
+    size = np.ptp(want.reshape(-1, 3), axis=0).max()
+    assert np.abs(mesh.positions[:, :rig.n_vertices] - want).max() < 1e-6 * size
+    assert validation_errors(out) == []
+
+
+def test_face_components_are_blend_shapes_weighted_by_the_sources(face_takes, tmp_path):
+    from pxr import Usd, UsdSkel
+
+    from rtedit.decompose.ica import MotionICA
+    from rtedit.decompose.marker_takes import join_takes
+    from rtedit.face.rig import FaceRig
+    out = tmp_path / "face_model.usda"
+    assert main(["decompose", *face_takes, "-k", "4", "--seed", "0", "-o", str(out), "--components"]) == 0
+    stage = Usd.Stage.Open(str(out))
+    face = stage.GetPrimAtPath("/Root/Face")
+    assert list(UsdSkel.BindingAPI(face).GetBlendShapesAttr().Get()) == ["C1", "C2", "C3", "C4"]
+    model = MotionICA(4, random_state=0).fit(join_takes([load(p) for p in face_takes]))
+    weights = UsdSkel.Animation(stage.GetPrimAtPath("/Root/Skeleton/Animation")).GetBlendShapeWeightsAttr()
+    assert np.abs(np.array(weights.Get(37)) - model.sources_[37]).max() < 1e-6 * np.abs(model.sources_).max()
+    rig = FaceRig.default()
+    names = model.data_.reference.names
+    order = [names.index(n) for n in rig.marker_names]
+    recon = model.reconstruction().reshape(model.data_.n_frames, -1, 3)[:, order]  # in the head's frame
+    want = rig.map.apply(recon)
+    got = load(out).positions[:, :rig.n_vertices]
+    assert got.shape == want.shape and np.abs(got - want).max() < 1e-5 * np.ptp(want.reshape(-1, 3), axis=0).max()
+    assert validation_errors(out) == []

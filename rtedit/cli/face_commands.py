@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rtedit.cli import numbers
+from rtedit.cli import numbers, usd_scene
 from rtedit.cli.output import print_json
 from rtedit.errors import RteditError
 from rtedit.io import USD
@@ -155,7 +155,6 @@ def run_face_transfer(args, data, inputs: tuple, spec) -> int:
     from rtedit import pipeline
     from rtedit.edit.face_emotion import edit_figures, translation
     from rtedit.edit.stack import EditStack
-    from rtedit.io import save
     for option, given in (("--style-neutral", args.style_neutral), ("--style-model", args.style_model),
                           ("--save-style", args.save_style)):
         if given:
@@ -187,7 +186,7 @@ def run_face_transfer(args, data, inputs: tuple, spec) -> int:
         s = outcome.transfer.summary()
         project = EditStack([])
     s = {"mode": "translate" if args.translate else "replace", **s}
-    save(outcome.result, args.output, force=args.force, inputs=inputs)
+    usd_scene.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
     if write_weights(args, outcome.result, inputs) is not None:
         s["weights"] = args.weights
     if args.project:

@@ -135,9 +135,8 @@ def run_decompose(args) -> int:
         usd_scene.check_components_output(args)
     model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
     if args.output and Path(args.output).suffix.lower() in USD:
-        groups = [[i] for i in range(model.n_components_)] if args.components else []
-        usd_scene.write_components(model.data_.decode(model.reconstruction()), model, model.sources_, groups,
-                                   args.output, force=args.force, inputs=tuple(args.files))
+        usd_scene.save_model(model, args.output, components=args.components, force=args.force,
+                             inputs=tuple(args.files))
     elif args.output:
         from rtedit.decompose.model_file import save_model
         save_model(model, args.output, force=args.force, inputs=tuple(args.files))
@@ -407,7 +406,6 @@ def _check_ops(ops, model, name: str, file_frames: int) -> None:
 
 def run_edit(args) -> int:
     from rtedit import pipeline
-    from rtedit.io import save
     from rtedit.io.safe_write import check_output
     ext = Path(args.output).suffix.lower()
     if ext not in (".bvh", ".npz", ".trc", ".c3d", ".ply", *USD):
@@ -431,7 +429,7 @@ def run_edit(args) -> int:
         model = _fit(args, data, settings, _names([args.file]))
     _check_ops(ops, model, Path(args.file).name, data[0].n_frames)
     outcome = pipeline.produce(model, records, settings, data)
-    save(outcome.result, args.output, force=args.force, inputs=inputs)
+    usd_scene.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.project and not args.model:
         from rtedit.edit.project import Project, save_project
         from rtedit.edit.stack import EditStack
@@ -462,7 +460,6 @@ def add_apply(sub) -> None:
 def run_apply(args) -> int:
     from rtedit import pipeline
     from rtedit.edit.project import load_project
-    from rtedit.io import save
     from rtedit.io.safe_write import check_output
     project = load_project(args.project)
     inputs = tuple(project.inputs) + (args.project,)
@@ -474,7 +471,7 @@ def run_apply(args) -> int:
         usd_scene.write_components(outcome.result, outcome.model, outcome.edited.sources,
                                    outcome.edited.groups.components, args.output, force=args.force, inputs=inputs)
     else:
-        save(outcome.result, args.output, force=args.force, inputs=inputs)
+        usd_scene.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.json:
         print_json({"output": args.output, "operations": project.edits.to_list(), **outcome.figures()})
     else:
