@@ -24,15 +24,7 @@ import json
 import numpy as np
 
 from rtedit.errors import FileFormatError
-from rtedit.io.usd_stage import (
-    pxr,
-    stage_meters,
-    stage_rate,
-    time_samples,
-    to_rtedit,
-    transformed,
-    units_from_meters,
-)
+from rtedit.io.usd_stage import pxr, stage_meters, stage_rate, time_samples, to_rtedit, transformed, units_from_meters
 from rtedit.motion.point_motion import PointMotion, fill_absent_in_place
 from rtedit.motion.temperature_ramp import ramp_position, ramp_table, temperature_range
 

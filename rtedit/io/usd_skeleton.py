@@ -22,15 +22,7 @@ import dataclasses
 import numpy as np
 
 from rtedit.errors import FileFormatError
-from rtedit.io.usd_stage import (
-    pxr,
-    stage_meters,
-    stage_rate,
-    time_samples,
-    to_rtedit,
-    transformed,
-    units_from_meters,
-)
+from rtedit.io.usd_stage import pxr, stage_meters, stage_rate, time_samples, to_rtedit, transformed, units_from_meters
 from rtedit.motion.capsule_mesh import capsule_mesh
 from rtedit.motion.motion import Motion
 from rtedit.motion.roles import rest_points
