@@ -226,7 +226,8 @@ def open_dialog(session: Session, ui: UiState) -> None:
     from imgui_bundle import portable_file_dialogs as pfd
     ui.dialog_kind = "open"
     ui.dialog = pfd.open_file("Open motion", str(Path.cwd()),
-                              ["Motion files and projects", "*.bvh *.npz *.c3d *.trc *.json", "All files", "*"],
+                              ["Motion files and projects", "*.bvh *.npz *.c3d *.trc *.usd *.usda *.usdc *.json",
+                               "All files", "*"],
                               pfd.opt.multiselect)
 
 
