@@ -3,7 +3,9 @@
 A frame's time sample holds the points that exist in it, as a PLY frame
 does (:mod:`rtedit.io.ply_files`): particles alive then, markers that are
 not gaps, each with its ``ids`` entry, so a point cache importer sees the
-count change where particles are born and die. Every per-point attribute
+count change where particles are born and die. ``ids`` are sampled only on
+the frames where the set of points changes (USD holds an array's last
+sample until the next). Every per-point attribute
 (``temperature``, ``age``) is a ``vertex`` primvar of the same name;
 ``displayColor`` is the renderer's temperature ramp
 (:mod:`rtedit.motion.temperature_ramp`) over the whole sequence's range, as
@@ -68,7 +70,8 @@ def define_points(stage, path: str, points: PointMotion) -> None:
         for f in range(points.n_frames):
             keep = slice(None) if whole[f] else present[f]
             put(pts_attr, f, Vt.Vec3fArray.FromNumpy(pos32[f][keep]))
-            put(ids_attr, f, Vt.Int64Array.FromNumpy(ids_all[keep]))
+            if f == 0 or not np.array_equal(present[f], present[f - 1]):  # else the last sample holds
+                put(ids_attr, f, Vt.Int64Array.FromNumpy(ids_all[keep]))
             for name, var in primvars.items():
                 put(var.GetAttr(), f, Vt.FloatArray.FromNumpy(np.ascontiguousarray(values[name][f][keep])))
             if colour_index is not None:
