@@ -4,11 +4,14 @@
 // round (light through skin), sky and ground ambient, a weak broad specular rising at grazing
 // angles; with a heat map the skin takes the influence ramp instead of its colour. CAVITY: the
 // mouth and the eye sockets, dark and darker inside. EYE: sclera, iris, pupil and a sharp
-// highlight. CAP: shaded skin, darker.
+// highlight. CAP: shaded skin, darker. TEETH: ivory, a dark line between teeth (v_aux.y counts
+// them along the row), darker towards the back of the mouth (v_aux.x, 0 in front, 1 at the ends)
+// and for the lower row (v_aux.z = 1), which the upper shades.
 #define SKIN 0
 #define CAVITY 1
 #define EYE 2
 #define CAP 3
+#define TEETH 4
 
 in vec3 v_world;
 in vec3 v_normal;
@@ -53,6 +56,11 @@ void main() {
     vec3 base = mix(mix(sclera, iris_color, iris) * (1.0 - 0.35 * limbus), vec3(0.02), pupil);
     float fill = max(dot(n, FILL), 0.0);
     f_color = vec4(base * (0.25 + 0.6 * wrapped + 0.15 * fill) + vec3(0.9 * pow(nh, 180.0)), 1.0);
+#elif MATERIAL == TEETH
+    float centre = 1.0 - 2.0 * abs(fract(v_aux.y) - 0.5);  // 0 where two teeth meet, 1 mid-tooth
+    float between = 1.0 - 0.45 * (1.0 - smoothstep(0.0, 0.14, centre));
+    vec3 base = vec3(0.86, 0.82, 0.72) * between * (1.0 - 0.65 * v_aux.x * v_aux.x) * (1.0 - 0.25 * v_aux.z);
+    f_color = vec4(base * (0.30 + 0.55 * wrapped) + vec3(0.25 * pow(nh, 40.0)), 1.0);
 #elif MATERIAL == CAVITY
     vec3 base = mix(vec3(0.36, 0.10, 0.10), vec3(0.03, 0.01, 0.01), smoothstep(0.0, 0.8, v_aux.x));
     f_color = vec4(base * (0.35 + 0.65 * wrapped), 1.0);

@@ -107,6 +107,52 @@ def test_the_coarse_level_is_closed_over_the_same_vertices_and_draws_a_small_fac
     assert diff.mean() < 2.0 and (diff > 40).mean() < 0.01, (diff.mean(), (diff > 40).mean())
 
 
+def test_teeth_sit_behind_the_lips_the_upper_row_still_the_lower_dropping_with_the_jaw(rig):
+    from rtedit.face import load_default_face
+    from rtedit.render.face_mesh import TEETH
+    g = face_geometry(rig)
+    teeth = np.flatnonzero(g.material == TEETH)
+    upper, lower = teeth[g.aux[teeth, 2] == 0], teeth[g.aux[teeth, 2] == 1]
+    assert len(upper) == len(lower) > 0
+    mouth, _ = classify_openings(rig.vertices, rig.openings)
+    rim = rig.vertices[mouth]
+    rest = g.extend(rig.vertices)
+    assert (rest[teeth] @ g.forward < (rim @ g.forward).max() - 0.3).all()  # behind the lips' rim, by 3 mm
+    assert (np.abs(rest[teeth, 0]) < 0.5 * np.ptp(rim[:, 0])).all()  # inside the mouth's corners
+    assert rest[upper, 1].min() < rest[lower, 1].max()  # at rest the rows overlap, the lower behind
+    face = load_default_face()
+    opened = g.extend(face.deform({"jawOpen": 1.0}))
+    lower_rim = [i for i in mouth if rig.vertices[i, 1] < rim[[np.argmin(rim[:, 0]), np.argmax(rim[:, 0])], 1].mean()]
+    drop = (face.deform({"jawOpen": 1.0}) - rig.vertices)[lower_rim].mean(axis=0)
+    np.testing.assert_allclose(opened[upper], rest[upper], atol=1e-12)  # fixed in the head's frame
+    np.testing.assert_allclose(opened[lower] - rest[lower], np.broadcast_to(drop, (len(lower), 3)), atol=1e-9)
+    assert drop[1] < -1.5  # cm: the jaw opens, the lower row drops with it
+
+
+def test_the_open_mouth_shows_both_rows_of_teeth_and_the_closed_mouth_none(gl, model, takes):
+    from rtedit.render.camera import Camera
+    from rtedit.render.compose import View
+    from rtedit.render.face_layer import FaceModelTrack
+    size = (200, 150)
+    track = FaceModelTrack(gl, model, take=1)
+    names = track.rig.marker_names
+    lips = [names.index(n) for n in ("UpperLipInner_C", "LowerLipInner_C")]
+    counts = {}
+    for frame in (_open_frame(takes), 0):
+        markers = track.positions_at(frame)
+        mouth = markers[lips].mean(axis=0)
+        cam = Camera(tuple(mouth), 12.0, 0.0, 0.0)
+        img = _image(gl, [View([track], cam, (0, 0) + size, follow=False, ground=False)], size,
+                     frame / track.fps).astype(int)
+        r, gr, b = img[..., 0], img[..., 1], img[..., 2]
+        ivory = (r > 120) & (np.abs(r - gr) < 20) & (r - b < 45)
+        (x0, y_up), (_, y_low) = np.round(cam.project(markers[lips], *size)).astype(int)
+        counts[frame] = (int(ivory[:y_up + (y_low - y_up) // 2].sum()), int(ivory[y_up + (y_low - y_up) // 2:].sum()))
+    above, below = counts[_open_frame(takes)]
+    assert above > 20 and below > 20, counts  # the upper row under the upper lip, the lower above the lower lip
+    assert sum(counts[0]) < 5, counts  # lips together: none
+
+
 def test_eyeballs_sit_behind_the_lids_and_follow_the_head_not_the_lids(rig):
     from rtedit.face import load_default_face
     g = face_geometry(rig)
@@ -223,7 +269,9 @@ def test_no_view_shows_through_the_head(gl, model, takes):
         cam = Camera(tuple(mouth), 6.0, yaw, pitch)
         img = _image(gl, [View([track], cam, (0, 0) + size, follow=False, ground=False)], size, frame / track.fps)
         x, y = np.round(cam.project(mouth[None], *size)[0]).astype(int)
-        assert img[y - 1:y + 2, x - 1:x + 2].mean() < 50, f"the mouth is not dark from yaw {yaw}, pitch {pitch}"
+        r, gr, b = img[y - 1:y + 2, x - 1:x + 2].reshape(-1, 3).mean(axis=0)
+        teeth = abs(r - gr) < 25 and r - b < 45 and r > 90  # ivory: no skin's red
+        assert (r + gr + b) / 3 < 50 or teeth, f"the mouth is neither dark nor teeth from yaw {yaw}, pitch {pitch}"
     g = track.geometry
     eyes = [g.material == EYE]
     img = _image(gl, [View([track], Camera(tuple(markers.mean(axis=0)), 40.0, 0.0, 0.0), (0, 0) + size,

@@ -17,6 +17,10 @@ GPU nothing more than the skin does:
 - a mouth cavity: a closed pocket behind the mouth's rim, each ring a
   shrinking copy of the rim set back along the face's forward direction,
   so it opens and closes with the lips (dark, darker inside);
+- teeth: an upper and a lower row inside the cavity behind the lips, each
+  a closed bar along an arc that follows the rim's curve; the upper fixed
+  in the head's frame, the lower moving with the lower lip's rim (its mean
+  plus a fixed offset), so it drops with the jaw;
 - eyeballs: spheres behind each eye opening, fixed in the head's frame
   (``A = 0``), so they follow the head and not the eyelids, each in a
   dark socket from the rim (which moves with the lids) to behind it;
@@ -41,7 +45,7 @@ from rtedit.face import rbf
 
 FLAT = np.cos(np.radians(25.0))  # coarsened: the most a taken vertex's normal may turn from its taker's
 
-SKIN, CAVITY, EYE, CAP = 0, 1, 2, 3  # materials, as face.frag reads them
+SKIN, CAVITY, EYE, CAP, TEETH = 0, 1, 2, 3, 4  # materials, as face.frag reads them
 CAVITY_RINGS = ((0.06, 0.10), (0.22, 0.30), (0.50, 0.48), (0.80, 0.58))  # (shrink to the centre, depth / width)
 CAVITY_DEPTH = 0.62   # the pocket's bottom, times the mouth's width
 EYE_RADIUS = 0.5      # the sphere fitted through an eye's rim, times the opening's width
@@ -49,6 +53,12 @@ EYE_SHRINK = 0.85     # the eyeball's radius, times the rim's nearest distance f
 SOCKET_CLEARANCE = 1.1  # the socket's ring beside the eyeball, times its radius from the centre
 SOCKET_DEPTH = 1.5    # the socket's bottom behind the eyeball's centre, times its radius
 EYE_SEGMENTS = (24, 14)  # around, front to back
+# A row of teeth, times the mouth's width: behind the rim's front, high, thick, across; the lower row is
+# set back by half a thickness behind the upper (the upper's edge overlaps it by TEETH_OVERLAP).
+TEETH_SETBACK, TEETH_HEIGHT, TEETH_THICKNESS, TEETH_SPAN = 0.13, 0.21, 0.10, 0.80
+TEETH_OVERLAP = 0.02
+TEETH_WIDTH = 0.17   # one tooth along the row (face.frag draws a line between two)
+TEETH_SEGMENTS = 25  # along each row (odd: one section in the middle)
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,11 +72,12 @@ class FaceGeometry:
     triangles : ndarray of int32, shape (n_triangles, 3)
         Counter-clockwise seen from outside.
     material : ndarray of int32, shape (n_vertices,)
-        :data:`SKIN`, :data:`CAVITY`, :data:`EYE` or :data:`CAP`.
+        :data:`SKIN`, :data:`CAVITY`, :data:`EYE`, :data:`CAP` or :data:`TEETH`.
     aux : ndarray of float32, shape (n_vertices, 3)
         Per-material data: an eye vertex's direction from its eyeball's
         centre (rest frame); a cavity vertex's depth share (0 at the rim, 1
-        at the bottom) in x.
+        at the bottom) in x; a tooth vertex's share of the way to the row's
+        ends, its place in teeth along the row, and its row (0 upper, 1 lower).
     extra : scipy.sparse.csr_matrix, shape (n_extra, n_rig)
         ``A``: each extra vertex is ``A V + b``.
     offset : ndarray of shape (n_extra, 3)
@@ -252,6 +263,58 @@ def _cavity(b: _Builder, v: np.ndarray, loop: np.ndarray, forward: np.ndarray) -
     b.fan(rings[-1], bottom)
 
 
+def _teeth(b: _Builder, v: np.ndarray, loop: np.ndarray, forward: np.ndarray) -> None:
+    """Upper and lower teeth behind the mouth's rim: each row a closed bar along an arc that follows the
+    rim's curve back towards its corners. The upper row is fixed in the head's frame; each vertex of the
+    lower row is the mean of the lower half of the rim plus a fixed offset, so the row drops with the jaw."""
+    side = _side(forward)
+    up = np.cross(forward, side)
+    rim = v[loop]
+    across, depth = rim @ side, rim @ forward
+    width = float(np.ptp(across))
+    left, right = int(np.argmin(across)), int(np.argmax(across))
+    centre = 0.5 * (rim[left] + rim[right])  # the corners' midpoint: where the lips meet, in height
+    lower = [int(i) for i, h in zip(loop, rim @ up) if h < centre @ up]
+    s = np.linspace(-1.0, 1.0, TEETH_SEGMENTS)[:, None]
+    run_back = depth.max() - 0.5 * (depth[left] + depth[right])  # the rim from its front to its corners
+    line = (centre + 0.5 * TEETH_SPAN * width * s * side
+            + (depth.max() - centre @ forward - run_back * (TEETH_SPAN * s) ** 2 - TEETH_SETBACK * width) * forward)
+    thick, tall = TEETH_THICKNESS * width, TEETH_HEIGHT * width
+    along = np.cumsum(np.r_[0.0, np.linalg.norm(np.diff(line, axis=0), axis=1)]) / (TEETH_WIDTH * width)
+    along -= along[len(along) // 2]  # two teeth meet in the middle
+    for row, (top, back) in enumerate(((tall - TEETH_OVERLAP * width, 0.0), (0.0, 1.5 * thick))):
+        front = line + top * up - back * forward
+        section = np.stack([front, front - tall * up, front - tall * up - thick * forward, front - thick * forward],
+                           axis=1)  # (segments, 4, 3): front top, front bottom, back bottom, back top
+        aux = [(abs(float(si)), float(ti), float(row)) for si, ti in zip(s[:, 0], along)]
+        if row == 0 or not lower:
+            ids = [[b.vertex({}, p, TEETH, a) for p in ring] for ring, a in zip(section, aux)]
+        else:
+            mean, share = v[lower].mean(axis=0), 1.0 / len(lower)
+            ids = [[b.vertex({k: share for k in lower}, p - mean, TEETH, a) for p in ring] for ring, a in zip(section, aux)]
+        _bar(b, np.array(ids), section)
+
+
+def _bar(b: _Builder, ids: np.ndarray, points: np.ndarray) -> None:
+    """A closed bar through sections ``ids`` (n, 4) at rest positions ``points`` (n, 4, 3), its ends shut,
+    each triangle wound outwards (away from its sections' centre; at an end, away from the next section)."""
+    centres = points.mean(axis=1)
+    pos = {int(i): p for i, p in zip(ids.reshape(-1), points.reshape(-1, 3))}
+    tris = []
+    for r in range(len(ids) - 1):
+        inside = 0.5 * (centres[r] + centres[r + 1])
+        for j in range(4):
+            k = (j + 1) % 4
+            tris += [((ids[r, j], ids[r + 1, j], ids[r + 1, k]), inside), ((ids[r, j], ids[r + 1, k], ids[r, k]), inside)]
+    for end, nxt in ((0, 1), (-1, -2)):
+        tris += [((ids[end, 0], ids[end, 1], ids[end, 2]), centres[nxt]), ((ids[end, 0], ids[end, 2], ids[end, 3]),
+                                                                          centres[nxt])]
+    for (a, c, d), inside in tris:
+        p0, p1, p2 = pos[int(a)], pos[int(c)], pos[int(d)]
+        outwards = np.dot(np.cross(p1 - p0, p2 - p0), (p0 + p1 + p2) / 3 - inside) > 0
+        b.triangles.append((int(a), int(c), int(d)) if outwards else (int(a), int(d), int(c)))
+
+
 def _side(forward: np.ndarray) -> np.ndarray:
     s = np.cross(np.array([0.0, 1.0, 0.0]), forward)
     n = np.linalg.norm(s)
@@ -321,8 +384,10 @@ def _cap(b: _Builder, loop: np.ndarray) -> None:
     b.fan(ring, b.vertex({int(k): share for k in loop}, np.zeros(3), CAP))
 
 
-def face_geometry(rig, *, cavity: bool = True, eyes: bool = True, caps: bool = True) -> FaceGeometry:
-    """The drawn face of a :class:`~rtedit.face.rig.FaceRig`: its mesh, a mouth cavity, eyeballs and caps.
+def face_geometry(rig, *, cavity: bool = True, teeth: bool = True, eyes: bool = True,
+                  caps: bool = True) -> FaceGeometry:
+    """The drawn face of a :class:`~rtedit.face.rig.FaceRig`: its mesh, a mouth cavity with teeth, eyeballs
+    and caps.
 
     The openings are the rig's (:attr:`FaceRig.openings`, or the mesh's
     holes for a Euclidean rig); the mouth is the lowest of them
@@ -339,6 +404,8 @@ def face_geometry(rig, *, cavity: bool = True, eyes: bool = True, caps: bool = T
     b = _Builder(len(v))
     if cavity and mouth is not None:
         _cavity(b, v, _as_skin_walks(mouth, edges), forward)
+        if teeth:
+            _teeth(b, v, mouth, forward)
     if eyes:
         for loop in eye_loops:
             _eye(b, v, _as_skin_walks(loop, edges), forward)
