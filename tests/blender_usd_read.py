@@ -6,7 +6,7 @@ Usage: python blender_usd_read.py OUT.json FILE.usd FIRST LAST
 OUT.json holds the scene's frame range and rate after the import and, for
 frames FIRST..LAST: every armature's bone heads (world space), every mesh's
 evaluated vertices (world space) and its shape keys' values, every point
-cloud's positions (world space).
+cloud's positions (world space) and display colours.
 """
 
 import json
@@ -20,7 +20,7 @@ def main(out: str, path: str, first: int, last: int) -> None:
     bpy.ops.wm.usd_import(filepath=path)
     scene = bpy.context.scene
     result = {"frame_start": scene.frame_start, "frame_end": scene.frame_end, "fps": scene.render.fps,
-              "armatures": {}, "meshes": {}, "shape_keys": {}, "clouds": {}}
+              "armatures": {}, "meshes": {}, "shape_keys": {}, "clouds": {}, "cloud_colours": {}}
     objects = list(scene.objects)
     for f in range(first, last + 1):
         scene.frame_set(f)
@@ -42,6 +42,9 @@ def main(out: str, path: str, first: int, last: int) -> None:
                 mw = ev.matrix_world
                 pos = ev.data.attributes["position"].data
                 result["clouds"].setdefault(o.name, []).append([list(mw @ p.vector) for p in pos])
+                colour = ev.data.attributes.get("displayColor")
+                if colour is not None:
+                    result["cloud_colours"].setdefault(o.name, []).append([list(c.color)[:3] for c in colour.data])
     with open(out, "w") as fh:
         json.dump(result, fh)
 

@@ -132,9 +132,14 @@ def test_blender_reads_the_particles_count_and_positions_every_frame(tmp_path):
     assert [len(c) for c in cloud] == list(alive.sum(axis=1))
     assert len(set(alive.sum(axis=1))) > 1  # births: the count changes
     size = np.ptp(p.positions.reshape(-1, 3), axis=0).max()
+    from rtedit.motion.temperature_ramp import temperature_colours, temperature_range
+    cold, hot = temperature_range(p.attributes["temperature"], alive)
+    (colours,) = got["cloud_colours"].values()
     for f, c in enumerate(cloud):
         want = _blender_axes(p.positions[f][alive[f]], 1.0)
         assert np.abs(np.array(c) - want).max() < 1e-6 * size, f"frame {f}"
+        ramp = temperature_colours(p.attributes["temperature"][f][alive[f]], hot=hot, cold=cold)[:, :3]
+        assert np.abs(np.array(colours[f]) - ramp).max() < 0.01, f"frame {f}: the renderer's ramp"
 
 
 def test_usd_blender_exported_loads_and_decomposes(walk, tmp_path):
