@@ -79,3 +79,13 @@ def test_a_table_of_another_kind_is_refused_before_any_work(tmp_path):
     proc = rtedit("batch", "info", tmp_path, "-o", tmp_path / "t.txt", check=False)
     assert proc.returncode == 1 and proc.stderr == f"rtedit: error: {tmp_path / 't.txt'}: a table is written as " \
                                                    ".csv or .jsonl (JSON Lines)\n"
+
+
+def test_glob_patterns_and_include_choose_the_clips(tmp_path):
+    from rtedit.synth.library import library, write_library
+    write_library(tmp_path / "lib", 8, cycles=1)
+    walks = sorted(str(tmp_path / "lib" / c.name) for c in library(8) if c.kind == "walk")
+    rtedit("batch", "info", f"{tmp_path}/lib/**/walk_*.bvh", "-o", tmp_path / "g.jsonl", "--workers", "1")
+    assert sorted(json.loads(line)["path"] for line in (tmp_path / "g.jsonl").read_text().splitlines()) == walks
+    rtedit("batch", "info", tmp_path / "lib", "--include", "walk/*", "-o", tmp_path / "i.jsonl", "--workers", "1")
+    assert sorted(json.loads(line)["path"] for line in (tmp_path / "i.jsonl").read_text().splitlines()) == walks

@@ -70,3 +70,16 @@ def test_the_checker_sees_a_broken_page(tmp_path):
     report = check_page(tmp_path / "p.html", tmp_path / "p.png")
     assert report.images == [("gone.png", True, 0)]
     assert sorted(e.split(":")[0] for e in report.errors) == ["console.error", "exception", "log"]
+
+
+def test_a_rerun_skips_the_previews_drawn_and_force_redraws_them(rendered):
+    root, _ = rendered
+    out = root / "out"
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("*.png")}
+    proc = rtedit("batch", "render", root / "lib", "-o", out, "--size", "240x160", "--workers", "1", check=False)
+    assert "0 previews drawn, 1 failed, 6 unchanged" in proc.stdout  # the broken clip is tried again
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*.png")} == before
+    proc = rtedit("batch", "render", root / "lib", "-o", out, "--size", "240x160", "--workers", "1", "--force",
+                  check=False)
+    assert "6 previews drawn, 1 failed, 0 unchanged" in proc.stdout
+    assert all(p.stat().st_mtime_ns != t for p, t in before.items())

@@ -94,13 +94,12 @@ def test_rerun_does_nothing_and_a_changed_input_is_redone(library, first_run):
 
 
 @pytest.fixture()
-def cluster():
-    """A local Dask cluster of 2 worker processes owned by the test, and a client on it."""
-    from dask.distributed import Client, LocalCluster
-    import logging
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as c, Client(c) as client:
-        yield c, client
+def client():
+    """A local Dask cluster of 2 worker processes owned by the test (made as the batch makes its own), and a
+    client on it."""
+    from rtedit.batch.engine import dask_client
+    with dask_client(2) as client:
+        yield client
 
 
 def _start_batch(library, out, scheduler) -> subprocess.Popen:
@@ -134,9 +133,8 @@ def _run_and_act(library, out, client, after: int, act) -> tuple:
     return proc.returncode, stdout, stderr, recorded
 
 
-def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, first_run, cluster):
+def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, first_run, client):
     _, _, ref = first_run
-    _, client = cluster
     out = library / "out_killed"
 
     def kill_a_busy_worker(_):
@@ -156,9 +154,8 @@ def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, 
     assert worst < TOLERANCE
 
 
-def test_ctrl_c_stops_cleanly_and_the_next_run_resumes(library, first_run, cluster):
+def test_ctrl_c_stops_cleanly_and_the_next_run_resumes(library, first_run, client):
     _, _, ref = first_run
-    _, client = cluster
     out = library / "out_interrupted"
     status, _, stderr, _ = _run_and_act(library, out, client, 3, lambda proc: proc.send_signal(signal.SIGINT))
     assert status == 1
@@ -188,7 +185,7 @@ def test_outputs_that_collide_or_replace_inputs_are_refused_before_any_work(libr
     shutil.copy(library / "sneak.bvh", lib / "walk.bvh")
     proc = rtedit("batch", "transfer", lib, "--style", library / "sneak.bvh", "-o", tmp_path / "o", check=False)
     assert proc.returncode == 1 and proc.stderr.count("\n") == 1 and "would both write" in proc.stderr
-    assert not list((tmp_path / "o").iterdir())
+    assert not (tmp_path / "o").exists()
     proc = rtedit("batch", "transfer", library / "lib", "--style", library / "sneak.bvh", "-o", library / "lib",
                   check=False)
     assert proc.returncode == 1 and "would replace an input" in proc.stderr and "Traceback" not in proc.stderr

@@ -79,11 +79,15 @@ def transfer_clip(path: str, output: str, source: StyleSource, settings: Setting
     from rtedit.batch.clips import file_sha256
     from rtedit.errors import RteditError
     from rtedit.io import save
+    from rtedit.motion.motion import Motion
     start = time.perf_counter()
     row = {"seed": settings.decomposition.seed, "output": str(output)}
     inputs = (path,) + source.files
     try:
         data = pipeline.load_inputs(inputs)
+        if not isinstance(data[0], Motion):
+            raise RteditError("not a skeleton: batch transfer gives skeletal clips a style (rtedit transfer takes "
+                              "marker takes and particles one at a time)")
         if style is None:
             fitted = pipeline.decompose(data, settings, _names(inputs))
             model, style = fitted.model, fitted.style

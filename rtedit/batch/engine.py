@@ -6,6 +6,11 @@ and ``MKL_NUM_THREADS`` at 1 (its ``distributed.nanny.pre-spawn-environ``), and
 each task also limits the BLAS pools with threadpoolctl, so a clip's result is
 the same on one worker or many and equals a one-process run started with
 those variables at 1.
+
+The local cluster's workers start without the nanny's other variable,
+``MALLOC_TRIM_THRESHOLD_``: setting it fixes glibc's mmap threshold at
+128 kB, so every array of a clip is mapped and unmapped afresh, and a
+clip's work took 1.9 times as long as in a plain process.
 """
 
 from __future__ import annotations
@@ -21,6 +26,11 @@ from rtedit.errors import RteditError
 BLAS_THREADS = 1
 CONNECT_TIMEOUT = "5s"
 """How long ``--scheduler`` tries to reach a scheduler that is already up."""
+WORKER_ENVIRON = {f"{name}_NUM_THREADS": BLAS_THREADS for name in ("OMP", "OPENBLAS", "MKL")}
+"""The environment the local cluster's worker processes start with."""
+CLIENT_CONFIG = {"distributed.admin.low-level-log-length": 100}
+"""Dask keeps its last messages for debugging (1000 by default, each a task's whole message in the client):
+fewer, so that the client's memory stops growing after a hundred clips rather than a thousand."""
 WINDOW_PER_WORKER = 4
 """Tasks in flight per worker: enough to keep each busy, few enough that the client holds little."""
 
@@ -49,24 +59,45 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     RteditError
         When the scheduler cannot be reached.
     """
-    from dask.distributed import Client, LocalCluster
-    if scheduler is not None:
+    import dask
+    import dask.distributed  # noqa: F401  (its config's defaults, before they are changed)
+    with dask.config.set(CLIENT_CONFIG):
+        if scheduler is not None:
+            with _connected(scheduler) as client:
+                yield client
+            return
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENVIRON}):
+            cluster = _local_cluster(workers or os.cpu_count() or 1)
         try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError) as e:
-            raise RteditError(f"--scheduler {scheduler}: cannot connect ({e})") from None
-        try:
-            yield client
+            with _connected(cluster) as client:
+                yield client
         finally:
-            client.close()
-        return
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+            cluster.close()
+
+
+def _local_cluster(workers: int):
+    """The scheduler's HTTP server (health and metrics, no dashboard) takes another port when 8787 is taken,
+    and says so; nobody asked for it here."""
+    import warnings
+
+    from dask.distributed import LocalCluster
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                            silence_logs=logging.CRITICAL)
+
+
+@contextmanager
+def _connected(address):
+    from dask.distributed import Client
     try:
-        with Client(cluster) as client:
-            yield client
+        client = Client(address, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as e:
+        raise RteditError(f"--scheduler {address}: cannot connect ({e})") from None
+    try:
+        yield client
     finally:
-        cluster.close()
+        client.close()
 
 
 def n_workers(client) -> int:

@@ -12,16 +12,23 @@ from rtedit.batch.contact_sheet import write_contact_sheet
 INDEX = "index.html"
 
 
-def preview_library(client, clips: list, outdir: Path, size: tuple, kind: str = "png", *,
+def outputs_for(clips: list, outdir: Path, kind: str, force: bool = False) -> list:
+    """``outdir/<clip's path>.<kind>`` for every clip, after the refusals that need no worker (see
+    :func:`rtedit.batch.clips.output_paths`, :func:`rtedit.batch.resumable.check_outdir`)."""
+    outputs = output_paths(clips, outdir, suffix=f".{kind}")
+    resumable.check_outdir(outdir, outputs, force)
+    return outputs
+
+
+def preview_library(client, clips: list, outputs: list, outdir: Path, size: tuple, kind: str = "png", *,
                     joint_map: dict | None = None, force: bool = False) -> dict:
-    """``outdir/<clip's path>.<kind>`` for every clip and ``outdir/index.html``.
+    """A preview at each of ``outputs`` (:func:`outputs_for`) and ``outdir/index.html``.
 
     Returns
     -------
     dict
         ``done``, ``failed``, ``skipped`` and ``index`` (the contact sheet's path).
     """
-    outputs = output_paths(clips, outdir, suffix=f".{kind}")
     settings = {"render": {"size": list(size), "format": kind, "joint_map": joint_map or {}}}
     manifest, counts = resumable.run(client, render_clip, lambda job: (job.clip.path, str(job.output), size,
                                                                        joint_map),

@@ -14,9 +14,18 @@ from rtedit.pipeline import load_inputs
 SUMMARY = "summary.csv"
 
 
-def style_library(client, clips: list, outdir: Path, source: StyleSource, settings: Settings, *,
+def outputs_for(clips: list, outdir: Path, source: StyleSource, force: bool = False) -> list:
+    """The clips' outputs, after every refusal that needs no worker: outputs that collide or replace an
+    input, existing files in a folder no batch wrote (without ``force``), a style file that cannot be read."""
+    outputs = output_paths(clips, outdir)
+    resumable.check_outdir(outdir, outputs, force)
+    load_inputs(source.files)
+    return outputs
+
+
+def style_library(client, clips: list, outputs: list, outdir: Path, source: StyleSource, settings: Settings, *,
                   force: bool = False) -> dict:
-    """Give every clip the style; outputs under ``outdir`` as the clips lie under their common folder.
+    """Give every clip the style, writing ``outputs`` (:func:`outputs_for`) under ``outdir``.
 
     Each clip's seed comes from the settings' seed and its name (:func:`~rtedit.batch.clips.clip_seed`);
     with a neutral the style is learned once, on a worker, with the settings' seed, and handed to every
@@ -27,8 +36,6 @@ def style_library(client, clips: list, outdir: Path, source: StyleSource, settin
     dict
         ``done``, ``failed``, ``skipped`` and ``summary`` (the table's path).
     """
-    outputs = output_paths(clips, outdir)
-    load_inputs(source.files)  # a style file that cannot be read is one error before any work
     record = {"transfer": settings.to_dict(), "style": {Path(p).name: file_sha256(p) for p in source.files}}
     if source.neutral:
         style = client.submit(learn_style, source, settings, pure=False)

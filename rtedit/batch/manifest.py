@@ -1,7 +1,7 @@
 """The manifest of an output folder: what each input became, so that a rerun does only what changed.
 
 ``OUTDIR/manifest.jsonl`` holds one JSON object a line, appended (and
-flushed to disk) as each clip finishes: the clip's name in the library, its
+flushed) as each clip finishes: the clip's name in the library, its
 input's SHA-256, the key of the settings, its output and the output's
 SHA-256, or its error. The last line about a clip is what holds; a line cut
 short by a crash is ignored. Each run first writes a line with its settings
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
 from rtedit.batch.clips import file_sha256
@@ -69,8 +68,7 @@ class Manifest:
             self._file = open(self.path, "a", encoding="utf-8")
             self._append({"run": self.key, "settings": self.settings})
         self._file.write(json.dumps(entry, allow_nan=False, default=_plain) + "\n")
-        self._file.flush()
-        os.fsync(self._file.fileno())
+        self._file.flush()  # in the system's hands: a killed or interrupted client loses no line
 
     def record(self, rel: str, sha256: str, result: dict) -> dict:
         """Append what became of ``rel`` (``result`` holds ``output`` and ``output_sha256``, or ``error``)."""

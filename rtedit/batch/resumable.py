@@ -74,6 +74,8 @@ def run(client, task: Callable, args: Callable, clips: list, outputs: list, outd
         force: bool = False) -> tuple:
     """Run ``task(*args(job))`` for every clip not done yet; returns (manifest, :class:`Counts`).
 
+    ``outputs`` have passed :func:`check_outdir`.
+
     ``task`` returns a dict: its ``output_sha256`` when it wrote the output, or ``error``.
 
     Raises
@@ -81,7 +83,6 @@ def run(client, task: Callable, args: Callable, clips: list, outputs: list, outd
     RteditError
         On Ctrl+C, after recording every finished clip (the next run resumes).
     """
-    check_outdir(outdir, outputs, force)
     for out in outputs:
         out.parent.mkdir(parents=True, exist_ok=True)
     manifest = Manifest(outdir, settings)

@@ -98,7 +98,6 @@ def _outdir(args) -> Path:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise RteditError(f"{args.output}: is a file; the output is a folder")
-    out.mkdir(parents=True, exist_ok=True)
     return out
 
 
@@ -129,31 +128,32 @@ def run_batch_info(args) -> int:
 
 def run_batch_transfer(args) -> int:
     from rtedit.batch.clip_transfer import StyleSource
-    from rtedit.batch.library_transfer import style_library
+    from rtedit.batch.library_transfer import outputs_for, style_library
     from rtedit.cli.method_commands import settings_from_args
     from rtedit.edit.transfer import TransferSpec
     spec = TransferSpec(components=args.component, align_dof=args.align_dof, amount=args.amount, band=args.band,
                         neutral=bool(args.style_neutral))
     settings = settings_from_args(args, transfer=spec)
-    clips = _clips(args)
-    outdir = _outdir(args)
+    clips, outdir, source = _clips(args), _outdir(args), StyleSource(args.style, args.style_neutral)
+    outputs = outputs_for(clips, outdir, source, args.force)
+    outdir.mkdir(parents=True, exist_ok=True)
     with _client(args) as client:
-        figures = style_library(client, clips, outdir, StyleSource(args.style, args.style_neutral), settings,
-                                force=args.force)
+        figures = style_library(client, clips, outputs, outdir, source, settings, force=args.force)
     return _report(figures, args, f"{len(clips)} clips: {figures['done']} given the style, {figures['failed']} "
                                   f"failed, {figures['skipped']} unchanged; summary in {figures['summary']}",
                    figures["errors"])
 
 
 def run_batch_render(args) -> int:
-    from rtedit.batch.library_render import preview_library
+    from rtedit.batch.library_render import outputs_for, preview_library
     if args.format == "mp4" and (args.size[0] % 2 or args.size[1] % 2):
         raise RteditError(f"--size {args.size[0]}x{args.size[1]}: MP4 (H.264, yuv420p) needs even width and height")
-    clips = _clips(args)
-    outdir = _outdir(args)
+    clips, outdir = _clips(args), _outdir(args)
+    outputs = outputs_for(clips, outdir, args.format, args.force)
+    outdir.mkdir(parents=True, exist_ok=True)
     with _client(args) as client:
-        figures = preview_library(client, clips, outdir, args.size, args.format, joint_map=joint_map_from_args(args),
-                                  force=args.force)
+        figures = preview_library(client, clips, outputs, outdir, args.size, args.format,
+                                  joint_map=joint_map_from_args(args), force=args.force)
     return _report(figures, args, f"{len(clips)} clips: {figures['done']} previews drawn, {figures['failed']} "
                                   f"failed, {figures['skipped']} unchanged; contact sheet {figures['index']}",
                    figures["errors"])
