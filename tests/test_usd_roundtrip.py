@@ -193,3 +193,21 @@ def test_a_broken_usd_file_is_one_line(tmp_path):
     bad.write_text("#usda 1.0\ndef Xform \"A\" {\n  double3 xformOp:translate = (1, 2\n")
     r = _cli("info", str(bad))
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and str(bad) in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_foreign_z_up_point_cache_is_turned_y_up_and_timed_by_its_samples(tmp_path):
+    """Another tool's cache: Z up, metres, samples on every second time code at 60 codes a second."""
+    from pxr import Gf, Usd, UsdGeom, Vt
+    path = tmp_path / "foreign.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
+    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    stage.SetTimeCodesPerSecond(60)
+    cloud = UsdGeom.Points.Define(stage, "/cache")
+    for k, t in enumerate((0, 2, 4)):
+        cloud.GetPointsAttr().Set(Vt.Vec3fArray([Gf.Vec3f(1, 2, 3 + k), Gf.Vec3f(0, 0, k)]), t)
+    stage.GetRootLayer().Save()
+    back = load(path)
+    assert back.kind == "markers" and back.fps == 30 and back.units == "m" and back.n_frames == 3
+    # Z up (x, y, z) is rtedit's Y up (x, z, -y)
+    assert np.allclose(back.positions[2], [[1, 5, -2], [0, 2, 0]])

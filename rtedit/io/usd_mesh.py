@@ -171,4 +171,4 @@ def read_mesh(stage, prim, path: str) -> PointMotion:
         weights[f] = [w[c] if 0 <= c < len(w) else 0.0 for c in column]
     vertices = rest + np.einsum("fk,kvc->fvc", weights, offsets)
     vertices = np.stack([transformed(v, to_rtedit(stage, prim, t)) for v, t in zip(vertices, times)])
-    return PointMotion(vertices, stage_rate(stage), None, {}, units_from_meters(stage_meters(stage)), "markers")
+    return PointMotion(vertices, stage_rate(stage, times), None, {}, units_from_meters(stage_meters(stage)), "markers")

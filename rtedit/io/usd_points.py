@@ -142,11 +142,11 @@ def read_points(stage, prim, path: str) -> PointMotion:
     changing = len({len(p) for p in frames}) > 1  # a point cache whose count changes: particles born and dying
     kind = raw_kind.Get() if raw_kind and raw_kind.HasValue() else ("particles" if has_ids or changing else "markers")
     names, regions = _names(prim, n_points)
+    fps, units = stage_rate(stage, times), units_from_meters(stage_meters(stage))
     if kind == "markers":
-        return PointMotion(positions, stage_rate(stage), names, regions, units_from_meters(stage_meters(stage)),
-                           "markers")
+        return PointMotion(positions, fps, names, regions, units, "markers")
     fill_absent_in_place([positions, *[a[..., None] for a in attributes.values()]], alive)
-    return PointMotion(positions, stage_rate(stage), None, {}, units_from_meters(stage_meters(stage)), "particles",
+    return PointMotion(positions, fps, None, {}, units, "particles",
                        attributes=attributes, ids=order, alive=alive)
 
 

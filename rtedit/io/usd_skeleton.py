@@ -145,15 +145,14 @@ def read_skeleton(stage, path: str) -> Motion | None:
                 raise FileFormatError(f"animation of {skel_prim.GetPath()} does not cover its joints", path)
             translations, rotations, _ = xf
             tr[f] = np.array(translations)
-            rot[f] = np.array([(q.GetReal(), *q.GetImaginary()) for q in rotations])
+            rot[f] = np.array(rotations)[:, [3, 0, 1, 2]]  # USD's i, j, k, real
         else:
             tr[f] = rest_local[:, 3, :3]
             rot[f] = (1.0, 0.0, 0.0, 0.0)
     rot /= np.linalg.norm(rot, axis=-1, keepdims=True)
-    skeleton = _placed(stage, skel_prim, [0.0 if t == Usd.TimeCode.Default() else t for t in times], rot, tr,
-                       skeleton)
-    units = units_from_meters(stage_meters(stage))
-    return Motion(skeleton, rot, tr, stage_rate(stage), None, units)
+    codes = [0.0 if t == Usd.TimeCode.Default() else float(t) for t in times]
+    skeleton = _placed(stage, skel_prim, codes, rot, tr, skeleton)
+    return Motion(skeleton, rot, tr, stage_rate(stage, codes), None, units_from_meters(stage_meters(stage)))
 
 
 def _placed(stage, skel_prim, times, rot: np.ndarray, tr: np.ndarray, skeleton: Skeleton) -> Skeleton:

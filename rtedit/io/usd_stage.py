@@ -126,9 +126,15 @@ def open_stage(path: str):
     return stage
 
 
-def stage_rate(stage) -> float:
-    """Frames per second: the stage's ``timeCodesPerSecond`` (Blender writes it; 24 when unset)."""
-    return float(stage.GetTimeCodesPerSecond())
+def stage_rate(stage, times=()) -> float:
+    """Frames per second of samples at time codes ``times``: the stage's ``timeCodesPerSecond``
+    (Blender writes its scene's rate there; USD's fallback 24), over the codes between samples
+    when they are evenly more than one apart."""
+    rate = float(stage.GetTimeCodesPerSecond())
+    steps = np.diff(np.asarray(times, dtype=np.float64))
+    if len(steps) and np.allclose(steps, steps[0], rtol=1e-6) and steps[0] > 0:
+        return rate / float(steps[0])
+    return rate
 
 
 def stage_meters(stage) -> float:
