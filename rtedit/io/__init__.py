@@ -37,6 +37,11 @@ def stated_units(units: str | None):
         _UNITS.reset(token)
 
 
+def units_given() -> str | None:
+    """The units :func:`stated_units` gives now, or ``None``."""
+    return _UNITS.get()
+
+
 def load(path: str | os.PathLike):
     """Read a motion file: BVH and rtedit-motion NPZ -> :class:`~rtedit.motion.Motion`;
     point NPZ, C3D, TRC, OpenFace CSV (68 landmarks, :mod:`rtedit.io.openface`) and PLY particle

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rtedit.io import units_given
 from rtedit.motion.motion import Motion
 from rtedit.motion.point_motion import PointMotion
 
@@ -20,7 +21,7 @@ def describe(path: str, data) -> dict:
             "path": path, "kind": "skeleton", "frames": data.n_frames, "fps": data.fps,
             "duration": data.duration, "joints": len(joints), "end_sites": int(sum(sk.end_sites)),
             "channels": sk.n_channels, "units": data.units,
-            "units_guessed": path.lower().endswith(".bvh") and data.units == _guess(data),
+            "units_guessed": path.lower().endswith(".bvh") and units_given() is None,
             "height": height(data),
             "rotation_orders": sorted({sk.rotation_order(j) for j in sk.body_joints if sk.rotation_order(j)}),
             "position_joints": [sk.names[j] for j in range(sk.n_joints) if sk.position_axes(j)],
@@ -55,12 +56,6 @@ def describe(path: str, data) -> dict:
         problems.append("fewer than two frames")
     info["problems"] = problems
     return info
-
-
-def _guess(motion: Motion) -> str:
-    from rtedit.motion.kinematics import height
-    from rtedit.motion.units import guess_units
-    return guess_units(height(motion))
 
 
 def _in_metres(info: dict) -> str:
