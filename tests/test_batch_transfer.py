@@ -201,14 +201,22 @@ def test_a_style_learned_on_one_skeleton_goes_to_clips_of_another_through_the_ro
     lib.mkdir()
     shutil.copy(bandai, lib / bandai.name)
     (lib / "stick.bvh").write_text(SNAKE + "\n".join(f"{i} 0 0 0 0 0 0 0 0 0 0 0" for i in range(40)) + "\n")
+    from rtedit.io import save
+    from rtedit.synth.face import face_take
+    save(face_take("neutral").markers, lib / "face.c3d")
     out = tmp_path / "out"
     proc = rtedit("batch", "transfer", lib, "--style", style, "--style-neutral", neutral, "-o", out, "--workers", "2",
                   check=False)
     assert proc.returncode == 1
-    assert proc.stderr.splitlines() == [proc.stderr.strip()]
-    assert proc.stderr.startswith(f"rtedit: error: {lib / 'stick.bvh'}: cannot find the joint for role")
+    assert sorted(proc.stderr.splitlines()) == [
+        f"rtedit: error: {lib / 'face.c3d'}: not a skeleton: batch transfer gives skeletal clips a style (rtedit "
+        "transfer takes marker takes and particles one at a time)",
+        f"rtedit: error: {lib / 'stick.bvh'}: cannot find the joint for role 'left_hip' (needed to measure facing): "
+        "neither the joint names nor the skeleton's shape show it; name it in a joint map, --joint-map map.json "
+        'with {"left_hip": "<joint name>"} (rtedit info --json lists the roles found)']
     entries = manifest_entries(out)
-    assert entries["stick.bvh"]["status"] == "failed" and not (out / "stick.bvh").exists()
+    for failed in ("stick.bvh", "face.c3d"):
+        assert entries[failed]["status"] == "failed" and not (out / failed).exists()
     single_runs([["transfer", lib / bandai.name, style, "--style-neutral", neutral, "-o", tmp_path / "single.bvh"]],
                 tmp_path)
     assert difference_in_heights(tmp_path / "single.bvh", out / bandai.name) < TOLERANCE
