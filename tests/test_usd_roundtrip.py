@@ -188,11 +188,47 @@ def test_without_usd_core_one_line_says_what_to_install(mocap, tmp_path):
     assert not out.exists()
 
 
-def test_a_broken_usd_file_is_one_line(tmp_path):
-    bad = tmp_path / "bad.usda"
-    bad.write_text("#usda 1.0\ndef Xform \"A\" {\n  double3 xformOp:translate = (1, 2\n")
+BAD_USD = {
+    "syntax.usda": ('#usda 1.0\ndef Xform "A" {\n  double3 xformOp:translate = (1, 2\n', "USD cannot read it"),
+    "empty.usda": ("#usda 1.0\n", "holds no skeleton, point cloud or mesh rtedit reads"),
+    "order.usda": ('#usda 1.0\ndef Skeleton "S" {\n  uniform token[] joints = ["A/B", "A"]\n}\n',
+                   "skeleton /S is not one USD can pose"),
+    "ids.usda": (('#usda 1.0\ndef Points "P" {\n  point3f[] points.timeSamples = { 0: [(0,0,0), (1,1,1)], '
+                 '1: [(0,0,0)] }\n  int64[] ids.timeSamples = { 0: [1, 2], 1: [1, 2] }\n}\n'),
+                 "/P at time 1: 1 points but 2 ids"),
+    "shapes.usda": (('#usda 1.0\ndef Mesh "M" (prepend apiSchemas = ["SkelBindingAPI"]) {\n'
+                    '  point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n  int[] faceVertexCounts = [3]\n'
+                    '  int[] faceVertexIndices = [0, 1, 2]\n  uniform token[] skel:blendShapes = ["a"]\n}\n'),
+                    "/M has blend shapes but no skeleton animating them"),
+    "nan.usda": (('#usda 1.0\ndef Skeleton "S" (prepend apiSchemas = ["SkelBindingAPI"]) {\n'
+                 '  uniform token[] joints = ["A"]\n  uniform matrix4d[] bindTransforms = '
+                 '[((1,0,0,0),(0,1,0,0),(0,0,1,0),(0,0,0,1))]\n  uniform matrix4d[] restTransforms = '
+                 '[((1,0,0,0),(0,1,0,0),(0,0,1,0),(0,0,0,1))]\n  rel skel:animationSource = </S/Anim>\n'
+                 '  def SkelAnimation "Anim" {\n    uniform token[] joints = ["A"]\n'
+                 '    quatf[] rotations.timeSamples = { 0: [(1,0,0,0)], 1: [(1,0,0,0)] }\n'
+                 '    float3[] translations.timeSamples = { 0: [(0,0,0)], 1: [(0,nan,0)] }\n  }\n}\n'),
+                 "/S: joint 'A' is not finite at time code 1"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_USD))
+def test_a_bad_usd_file_is_one_line(tmp_path, name):
+    text, what = BAD_USD[name]
+    bad = tmp_path / name
+    bad.write_text(text)
     r = _cli("info", str(bad))
-    assert r.returncode == 1 and r.stderr.count("\n") == 1 and str(bad) in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+    assert r.stderr.startswith(f"rtedit: error: {bad}: {what}"), r.stderr
+
+
+def test_a_truncated_usdc_is_one_line(tmp_path):
+    m = generate("walk", cycles=1)[:20]
+    save(m, tmp_path / "walk.usdc")
+    cut = tmp_path / "cut.usdc"
+    cut.write_bytes((tmp_path / "walk.usdc").read_bytes()[:4000])
+    r = _cli("info", str(cut))
+    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert "Sdf crate file corrupt, possibly truncated" in r.stderr and "crateFile.cpp" not in r.stderr
 
 
 def test_a_foreign_z_up_point_cache_is_turned_y_up_and_timed_by_its_samples(tmp_path):

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from rtedit.errors import FileFormatError, MotionError
-from rtedit.io.usd_stage import ROOT, open_stage, pxr, stage_units, write_stage
+from rtedit.io.usd_stage import ROOT, open_stage, pxr, reading, stage_units, write_stage
 from rtedit.motion.kinematics import body_height, forward_kinematics, positions
 from rtedit.motion.motion import Motion
 
@@ -89,11 +89,16 @@ def figure_height(motion: Motion, frames: int = 240) -> float:
 
 def load_usd(path: str):
     """A USD stage's first skeleton as a Motion, else its first point cloud or animated mesh as a PointMotion."""
+    _, _, _, UsdGeom, _, _ = pxr(path)
+    stage = open_stage(path)
+    with reading(path):
+        return _read(stage, path, UsdGeom)
+
+
+def _read(stage, path: str, UsdGeom):
     from rtedit.io.usd_mesh import read_mesh
     from rtedit.io.usd_points import read_points
     from rtedit.io.usd_skeleton import read_skeleton
-    _, _, _, UsdGeom, _, _ = pxr()
-    stage = open_stage(path)
     try:
         motion = read_skeleton(stage, path)
         if motion is not None and not _only_drives_blend_shapes(motion):

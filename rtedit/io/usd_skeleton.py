@@ -124,6 +124,9 @@ def read_skeleton(stage, path: str) -> Motion | None:
         return None
     cache = UsdSkel.Cache()
     query = cache.GetSkelQuery(UsdSkel.Skeleton(skel_prim))
+    if not query:
+        raise FileFormatError(f"skeleton {skel_prim.GetPath()} is not one USD can pose (its joints must name "
+                              "parents before children, its transforms one per joint)", path)
     topology = query.GetTopology()
     n = len(query.GetJointOrder())
     if n == 0:
@@ -149,6 +152,11 @@ def read_skeleton(stage, path: str) -> Motion | None:
         else:
             tr[f] = rest_local[:, 3, :3]
             rot[f] = (1.0, 0.0, 0.0, 0.0)
+    bad = ~(np.isfinite(rot).all(axis=-1) & np.isfinite(tr).all(axis=-1))
+    if bad.any():
+        f, j = (int(i[0]) for i in np.nonzero(bad))
+        raise FileFormatError(f"{skel_prim.GetPath()}: joint {skeleton.names[j]!r} is not finite at time code "
+                              f"{times[f]}", path)
     rot /= np.linalg.norm(rot, axis=-1, keepdims=True)
     codes = [0.0 if t == Usd.TimeCode.Default() else float(t) for t in times]
     skeleton = _placed(stage, skel_prim, codes, rot, tr, skeleton)

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -113,17 +115,46 @@ def time_samples(stage):
         yield lambda attribute, frame, value: layer.SetTimeSample(attribute.GetPath(), float(frame), value)
 
 
+@contextlib.contextmanager
+def reading(path):
+    """Around reading a stage: USD's own errors as one :class:`FileFormatError` line, and the
+    warnings its C++ prints to the process's stderr (several lines each) kept off it."""
+    pxr(path)
+    from pxr import Tf
+    with _stderr_held():
+        try:
+            yield
+        except Tf.ErrorException as e:
+            raise FileFormatError(f"USD cannot read it: {usd_message(str(e))}", path) from None
+
+
 def open_stage(path: str):
     """A stage read from ``path``; a file USD cannot read raises :class:`FileFormatError`."""
     _, _, Usd, _, _, _ = pxr(path)
-    from pxr import Tf
-    try:
+    with reading(path):
         stage = Usd.Stage.Open(os.fspath(path))
-    except Tf.ErrorException as e:
-        raise FileFormatError(f"not a USD file USD can read ({_first_line(str(e))})", path) from None
     if stage is None:
-        raise FileFormatError("not a USD file USD can read", path)
+        raise FileFormatError("USD cannot read it", path)
     return stage
+
+
+def usd_message(text: str) -> str:
+    """The words of USD's first error (``Error in 'fn' at line N in file F : 'words'``), without the C++ place."""
+    quoted = re.findall(r" : '(.*)'\s*$", text, flags=re.MULTILINE)
+    words = quoted[0] if quoted else next((s.strip() for s in text.splitlines() if s.strip()), "unreadable")
+    return re.sub(r"^Failed verification: ' (.*) ' -- ", "", words).strip()
+
+
+@contextlib.contextmanager
+def _stderr_held():
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as held:
+        os.dup2(held.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
 
 
 def stage_rate(stage, times=()) -> float:
@@ -167,7 +198,3 @@ def validation_errors(path: str) -> list:
     stage = Usd.Stage.Open(os.fspath(path))
     return [f"{e.GetName()}: {e.GetMessage()}" for e in context.Validate(stage)
             if e.GetType() == UsdValidation.ValidationErrorType.Error]
-
-
-def _first_line(text: str) -> str:
-    return next((s.strip() for s in text.splitlines() if s.strip()), "unreadable")
