@@ -196,6 +196,8 @@ BAD_USD = {
     "ids.usda": (('#usda 1.0\ndef Points "P" {\n  point3f[] points.timeSamples = { 0: [(0,0,0), (1,1,1)], '
                  '1: [(0,0,0)] }\n  int64[] ids.timeSamples = { 0: [1, 2], 1: [1, 2] }\n}\n'),
                  "/P at time 1: 1 points but 2 ids"),
+    "nan_cloud.usda": ('#usda 1.0\ndef Points "P" {\n  point3f[] points.timeSamples = { 0: [(0,0,0)], '
+                       '1: [(0,nan,0), (1,1,1)] }\n}\n', "/P at time 1: point 0 is not finite"),
     "shapes.usda": (('#usda 1.0\ndef Mesh "M" (prepend apiSchemas = ["SkelBindingAPI"]) {\n'
                     '  point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n  int[] faceVertexCounts = [3]\n'
                     '  int[] faceVertexIndices = [0, 1, 2]\n  uniform token[] skel:blendShapes = ["a"]\n}\n'),

@@ -171,4 +171,6 @@ def read_mesh(stage, prim, path: str) -> PointMotion:
         weights[f] = [w[c] if 0 <= c < len(w) else 0.0 for c in column]
     vertices = rest + np.einsum("fk,kvc->fvc", weights, offsets)
     vertices = np.stack([transformed(v, to_rtedit(stage, prim, t)) for v, t in zip(vertices, times)])
+    if not np.isfinite(vertices).all():
+        raise FileFormatError(f"{prim.GetPath()}: its blend shapes give vertices that are not finite", path)
     return PointMotion(vertices, stage_rate(stage, times), None, {}, units_from_meters(stage_meters(stage)), "markers")

@@ -145,6 +145,10 @@ def read_points(stage, prim, path: str) -> PointMotion:
     fps, units = stage_rate(stage, times), units_from_meters(stage_meters(stage))
     if kind == "markers":
         return PointMotion(positions, fps, names, regions, units, "markers")
+    broken = alive & ~np.isfinite(positions).all(axis=-1)
+    if broken.any():
+        f, k = (int(i[0]) for i in np.nonzero(broken))
+        raise FileFormatError(f"{prim.GetPath()} at time {times[f]:g}: point {int(order[k])} is not finite", path)
     fill_absent_in_place([positions, *[a[..., None] for a in attributes.values()]], alive)
     return PointMotion(positions, fps, None, {}, units, "particles",
                        attributes=attributes, ids=order, alive=alive)
