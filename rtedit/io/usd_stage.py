@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from rtedit.errors import FileFormatError, OutputPathError
-from rtedit.motion.units import UNKNOWN, guess_units, meters_per_unit
+from rtedit.motion.units import METRES, UNKNOWN, guess_units, meters_per_unit
 
 SUFFIXES = (".usd", ".usda", ".usdc")
 ROOT = "/Root"
@@ -57,7 +57,6 @@ def stage_units(units: str, height: float | None = None) -> float:
 
 def units_from_meters(mpu: float) -> str:
     """The unit string of a stage's ``metersPerUnit`` (``0.01`` -> ``"cm"``, ``0.0564`` -> ``"5.64 cm"``)."""
-    from rtedit.motion.units import METRES
     for name, value in METRES.items():
         if abs(mpu - value) <= 1e-9 * value:
             return name
