@@ -83,11 +83,13 @@ def _rigid_stable_take(take):
 def test_procrustes_recovers_known_head_transforms(takes):
     take = takes["sad"]
     markers, rest = _rigid_stable_take(take)
-    head = estimate_head_motion(markers, reference=rest)
+    head = estimate_head_motion(markers, reference=rest, smooth_hz=None)  # the per-frame fit
     assert head.angle_to(take.head[:, :3, :3]).max() < 1e-4  # degrees
     assert np.abs(head.translations - take.head[:, :3, 3]).max() < 1e-9
+    smooth = estimate_head_motion(markers, reference=rest)  # the default low-pass keeps a slow head's motion
+    assert smooth.angle_to(take.head[:, :3, :3]).max() < 0.01
     # Without a reference shape the transforms are relative to the take's own mean head pose.
-    own = estimate_head_motion(markers)
+    own = estimate_head_motion(markers, smooth_hz=None)
     rel_true = np.einsum("fij,kj->fik", take.head[:, :3, :3], take.head[0, :3, :3])
     rel = replace(own, rotations=np.einsum("fij,kj->fik", own.rotations, own.rotations[0]))
     assert rel.angle_to(rel_true).max() < 1e-4
@@ -98,11 +100,11 @@ def test_head_motion_of_the_built_in_takes_and_its_exact_put_back(takes):
         rest = take.face.vertices[take.layout.vertices][list(take.markers.regions["stable"])]
         head = estimate_head_motion(take.markers, reference=rest)
         err = head.angle_to(take.head[:, :3, :3])
-        print(f"{emotion}: head rotation off by {np.sqrt(np.mean(err ** 2)):.3f} deg RMS, {err.max():.3f} at worst "
-              f"(0.3 mm noise; the face moves the stable markers by up to {head.residual.max() * 10:.1f} mm)")
-        # The noise (0.3 mm on markers 3 to 10 cm apart) and the brows' and jaw's pull on the forehead and temple
-        # markers bound what any rigid fit of them can do.
-        assert np.sqrt(np.mean(err ** 2)) < 0.3 and err.max() < 1.0
+        per_frame = estimate_head_motion(take.markers, reference=rest, smooth_hz=None).angle_to(take.head[:, :3, :3])
+        print(f"{emotion}: head rotation off by {np.sqrt(np.mean(err ** 2)):.3f} deg RMS, {err.max():.3f} at worst; "
+              f"per frame (not low-passed) {np.sqrt(np.mean(per_frame ** 2)):.3f} RMS (0.3 mm noise)")
+        # The issue's target: within 0.1 degree (RMS over the take); the noise bounds a frame's fit alone to ~0.2.
+        assert np.sqrt(np.mean(err ** 2)) < 0.1 and err.max() < 0.4
         stabilised, h = remove_head_motion(take.markers)
         back = restore_head_motion(stabilised, h)
         assert np.abs(back.positions - take.markers.positions).max() < 1e-10

@@ -129,7 +129,14 @@ def test_markers_sit_on_the_mesh(face, layout):
     frames = [0, 150, 300, 450]
     mesh = take.mesh(frames)
     assert mesh.shape == (4, face.n_vertices, 3)
-    assert np.abs(take.markers.positions[frames] - mesh[:, layout.vertices]).max() < 1e-9
+    skin = np.setdiff1d(np.arange(len(layout)), layout.regions["stable"])
+    assert np.abs(take.markers.positions[frames][:, skin] - mesh[:, layout.vertices[skin]]).max() < 1e-9
+    # The stable markers ride on the skull: their rest places, moved by the head alone.
+    stable = list(layout.regions["stable"])
+    head = take.head[frames]
+    on_skull = np.einsum("fij,sj->fsi", head[:, :3, :3], face.vertices[layout.vertices[stable]]) + head[:, None, :3, 3]
+    assert np.abs(take.markers.positions[frames][:, stable] - on_skull).max() < 1e-9
+    assert np.abs(mesh[:, layout.vertices[stable]] - on_skull).max() > 0.05  # where the face's shapes would take them
     assert np.abs(take.mesh(150, rigid=False) - face.deform(take.weights[150])).max() < 1e-12
     noisy = face_take("happy", seed=2)
     error = noisy.markers.positions - take.markers.positions

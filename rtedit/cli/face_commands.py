@@ -75,7 +75,7 @@ def write_weights(args, result, inputs: tuple):
     if stable:
         rigid = np.zeros(result.n_points)
         rigid[list(stable)] = 1.0
-    fitter = ExpressionFitter(face, vertices)
+    fitter = ExpressionFitter(face, vertices, rigid=stable or ())
     weights = fitter.fit(fill_gaps(result.positions), head_motion=True, rigid_weights=rigid)
     write_weights_csv(args.weights, fitter.names, weights, result.fps, force=args.force,
                       inputs=tuple(inputs) + (args.output,))

@@ -131,9 +131,12 @@ class ExpressionFitter:
     marker_vertices : ndarray of int, shape (n_markers,)
     names : sequence of str, optional
         The shapes to fit (default all of the face's).
+    rigid : sequence of int, optional
+        Markers that ride on the skull (the stable ones of rtedit's
+        layout): they move with the head only, whatever the face does.
     """
 
-    def __init__(self, face, marker_vertices, names=None):
+    def __init__(self, face, marker_vertices, names=None, rigid=()):
         mk = np.asarray(marker_vertices, dtype=np.int64)
         if mk.ndim != 1 or len(mk) == 0 or mk.min() < 0 or mk.max() >= face.n_vertices:
             raise MotionError(f"marker_vertices must be vertex indices in 0..{face.n_vertices - 1}")
@@ -143,6 +146,7 @@ class ExpressionFitter:
         self.marker_vertices = mk
         self.rest_markers = face.vertices[mk]
         d = np.asarray(face.expression_deltas, dtype=np.float64)[self.shape_index][:, mk]  # (shapes, m, 3)
+        d[:, list(rigid)] = 0.0  # markers on the skull: no shape moves them
         self.basis = d.reshape(len(self.names), -1).T                                    # (3m, shapes)
 
     def fit(self, markers, *, head_motion: bool = False, rigid_weights=None, rounds: int = 8,

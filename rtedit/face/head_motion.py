@@ -27,11 +27,14 @@ own markers, the ones that move least relative to each other
 markers, so the markers whose mutual distances vary least ride on the
 skull).
 
-The estimate is as good as the stable markers are rigid: on the built-in
-takes (0.3 mm noise) the rotation is off by about 0.2 degree RMS (0.5 at
-worst), from the noise and from brow and jaw shapes that move the forehead
-and temple markers by up to 2 mm; with rigid stable markers and no noise
-it is exact.
+Noise: a rigid fit of a few markers per frame passes their noise into the
+transform (0.3 mm on eight markers 3 to 13 cm apart: 0.21 degree RMS), and
+a head turns slowly next to 120 frames a second, so by default the fitted
+transforms are low-passed (:data:`SMOOTH_HZ`, zero phase, on the
+quaternions and translations): on the built-in takes the rotation is then
+within 0.06 to 0.07 degree RMS of the truth. ``smooth_hz=None`` keeps the
+per-frame fit (exact on rigid, noiseless markers); the noise itself stays
+in the markers brought into the head's frame, where it belongs.
 """
 
 from __future__ import annotations
@@ -47,6 +50,9 @@ STABLE_REGION = "stable"
 MIN_STABLE = 3
 DEFAULT_STABLE_SHARE = 0.08  # of the markers, for an automatic choice (at least 4)
 PAIR_FRAMES = 300            # frames sampled to rank markers by how rigidly they move together
+NOISE_PERCENTILE = 2         # least_moving_markers: the distances' variation taken as noise alone
+SMOOTH_HZ = 6.0              # the fitted head motion's low-pass (a head's turns and nods are slower)
+SMOOTH_ORDER = 4             # Butterworth, run forwards and backwards
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,6 +175,9 @@ def least_moving_markers(positions: np.ndarray, count: int | None = None) -> tup
     markers that an expression moves together (the forehead under a brow
     raise) keeps its small distances almost fixed, and would otherwise win
     over markers far apart on the skull, which fix a rotation far better.
+    The variation that noise alone gives every distance (the
+    :data:`NOISE_PERCENTILE` th percentile of them) is taken off first, so
+    that noise does not count against two rigid markers close together.
 
     Parameters
     ----------
@@ -198,7 +207,9 @@ def least_moving_markers(positions: np.ndarray, count: int | None = None) -> tup
                           f"{count} stable markers are needed")
     d = np.linalg.norm(s[:, :, None] - s[:, None, :], axis=-1)  # (F, n, n)
     with np.errstate(invalid="ignore", divide="ignore"):
-        spread = np.nanstd(d, axis=0) / np.nanmean(d, axis=0)
+        sd = np.nanstd(d, axis=0)
+        floor = np.nanpercentile(sd[np.triu_indices(n, 1)], NOISE_PERCENTILE) ** 2  # what noise alone varies
+        spread = np.sqrt(np.maximum(sd ** 2 - floor, 0.0)) / np.nanmean(d, axis=0)
     spread = np.where(np.isfinite(spread), spread, np.inf)
     np.fill_diagonal(spread, 0.0)
     alive = np.flatnonzero(usable)
@@ -253,7 +264,7 @@ def _spans_a_plane(shape: np.ndarray) -> bool:
 
 
 def estimate_head_motion(points: PointMotion, stable=None, *, weights=None, reference=None,
-                         count: int | None = None) -> HeadMotion:
+                         count: int | None = None, smooth_hz: float | None = SMOOTH_HZ) -> HeadMotion:
     """The head's rigid motion per frame, by weighted Procrustes on the stable markers.
 
     Parameters
@@ -270,6 +281,10 @@ def estimate_head_motion(points: PointMotion, stable=None, *, weights=None, refe
         after a first alignment to its first frame where they are all seen.
     count : int, optional
         For the automatic choice of stable markers.
+    smooth_hz : float or None
+        Low-pass the per-frame transforms at this frequency (zero phase);
+        ``None``, or a take too short or too coarse in time for it (below
+        four samples a period), keeps the per-frame fit.
 
     Raises
     ------
@@ -310,10 +325,31 @@ def estimate_head_motion(points: PointMotion, stable=None, *, weights=None, refe
     rot[valid], tr[valid] = kabsch(ref, xf[valid], w[valid])
     if not valid.all():
         rot, tr = _fill_frames(rot, tr, valid)
+    if smooth_hz is not None:
+        rot, tr = _low_pass(rot, tr, points.fps, float(smooth_hz))
     fitted = np.einsum("fij,sj->fsi", rot, ref) + tr[:, None]
     err = np.where(seen, np.sum((fitted - xf) ** 2, axis=-1), 0.0)
     residual = np.sqrt(np.sum(w * err, axis=1) / np.maximum(w.sum(axis=1), 1e-300))
     return HeadMotion(rot, tr, idx, ref, w0, residual)
+
+
+def _low_pass(rot: np.ndarray, tr: np.ndarray, fps: float, hz: float) -> tuple:
+    """Rotations (F, 3, 3) and translations (F, 3) low-passed at ``hz`` (zero phase; quaternions with
+    continuous signs, filtered and normalised); unchanged when the take is shorter than two periods of
+    ``hz`` or ``hz`` is not below a quarter of ``fps``."""
+    from scipy.signal import butter, sosfiltfilt
+    from scipy.spatial.transform import Rotation
+    if not 0 < hz < fps / 4:
+        return rot, tr
+    sos = butter(SMOOTH_ORDER, hz, fs=fps, output="sos")
+    pad = int(np.ceil(2 * fps / hz))  # two periods, mirrored about the ends (odd extension)
+    if rot.shape[0] <= pad:
+        return rot, tr
+    q = Rotation.from_matrix(rot).as_quat()
+    flips = np.cumsum(np.r_[0, np.einsum("ij,ij->i", q[1:], q[:-1]) < 0]) % 2
+    q = sosfiltfilt(sos, np.where(flips[:, None] == 1, -q, q), axis=0, padlen=pad)
+    return (Rotation.from_quat(q / np.linalg.norm(q, axis=1, keepdims=True)).as_matrix(),
+            sosfiltfilt(sos, tr, axis=0, padlen=pad))
 
 
 def _fill_frames(rot: np.ndarray, tr: np.ndarray, valid: np.ndarray) -> tuple:

@@ -19,6 +19,12 @@ deformed mesh at 120 fps, as a mocap session records them:
 - a small rigid head motion (up to about 3.5 degrees about each axis and
   0.3 cm along it, below 0.6 Hz) about a pivot at the top of the neck.
 
+The layout's stable markers ride on the skull (a capture puts them on bone
+or a headband): they keep their rest places on the face and move with the
+head only, so that the head's motion is what they measure. The ICT face's
+brow and nose shapes would move the forehead and nose-bridge vertices they
+sit on by up to 3.7 mm.
+
 Each take of the same seed speaks the same sentence (the same visemes) with
 its own timing: each emotion has its own tempo and every take its own
 syllable jitter, blinks, intensity drift, head motion and noise, all drawn
@@ -346,7 +352,10 @@ class FaceTake:
 
 
 def _sample(face, layout, weights, head) -> np.ndarray:
+    """The markers on the deformed face (the stable ones at rest: on the skull), moved by ``head``."""
     p = face.deform(weights, vertices=layout.vertices)
+    stable = list(layout.regions.get("stable", ()))
+    p[:, stable] = face.vertices[np.asarray(layout.vertices)[stable]]
     if head is not None:
         p = np.einsum("fij,fmj->fmi", head[:, :3, :3], p) + head[:, None, :3, 3]
     return p
