@@ -102,10 +102,12 @@ def client():
         yield client
 
 
-def _start_batch(library, out, scheduler) -> subprocess.Popen:
+def _start_batch(library, out, cluster: tuple) -> subprocess.Popen:
+    """The batch as a command in a session of its own (its process group is a terminal's foreground)."""
     return subprocess.Popen([sys.executable, "-m", "rtedit", "batch", "transfer", str(library / "lib"), "--style",
                              str(library / "sneak.bvh"), *SETTINGS, "--seed", str(BATCH_SEED), "-o", str(out),
-                             "--scheduler", scheduler], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             *cluster], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True,
                             env=os.environ | BLAS_ENV)
 
 
@@ -120,10 +122,10 @@ def _wait_for_entries(out: Path, n: int, proc, timeout: float = 30) -> int:
     raise AssertionError(f"the batch did not record {n} clips in time (exit {proc.poll()})")
 
 
-def _run_and_act(library, out, client, after: int, act) -> tuple:
-    """Start the batch on the test's cluster, ``act(proc)`` once ``after`` clips are recorded, and wait for
-    it: (exit status, stdout, stderr, clips recorded when the test acted)."""
-    proc = _start_batch(library, out, client.scheduler.address)
+def _run_and_act(library, out, cluster: tuple, after: int, act) -> tuple:
+    """Start the batch (``cluster``: its cluster options), ``act(proc)`` once ``after`` clips are recorded,
+    and wait for it: (exit status, stdout, stderr, clips recorded when the test acted)."""
+    proc = _start_batch(library, out, cluster)
     try:
         recorded = _wait_for_entries(out, after, proc)
         act(proc)
@@ -143,7 +145,8 @@ def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, 
         pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
         os.kill(pid, signal.SIGKILL)
 
-    status, stdout, stderr, recorded = _run_and_act(library, out, client, 2, kill_a_busy_worker)
+    status, stdout, stderr, recorded = _run_and_act(library, out, ("--scheduler", client.scheduler.address), 2,
+                                                    kill_a_busy_worker)
     assert recorded < 20, "the batch was over before the kill"
     assert status == 0, stderr
     assert "20 given the style, 0 failed" in stdout
@@ -154,17 +157,21 @@ def test_a_worker_killed_mid_run_still_ends_with_every_output_complete(library, 
     assert worst < TOLERANCE
 
 
-def test_ctrl_c_stops_cleanly_and_the_next_run_resumes(library, first_run, client):
+def test_ctrl_c_stops_cleanly_and_the_next_run_resumes(library, first_run):
     _, _, ref = first_run
     out = library / "out_interrupted"
-    status, _, stderr, _ = _run_and_act(library, out, client, 3, lambda proc: proc.send_signal(signal.SIGINT))
+
+    def ctrl_c(proc):  # as a terminal sends it: to every process of the command, its local workers too
+        os.killpg(proc.pid, signal.SIGINT)
+
+    status, _, stderr, _ = _run_and_act(library, out, ("--workers", "2"), 3, ctrl_c)
     assert status == 1
-    assert stderr.startswith("rtedit: error: interrupted: ") and "Traceback" not in stderr, stderr
+    assert stderr.startswith("rtedit: error: interrupted: ") and stderr.count("\n") == 1, stderr
     assert "run the same command again to resume" in stderr
     recorded = len(manifest_entries(out))
     assert 3 <= recorded < 20
     proc = rtedit("batch", "transfer", library / "lib", "--style", library / "sneak.bvh", *SETTINGS, "--seed",
-                  BATCH_SEED, "-o", out, "--scheduler", client.scheduler.address)
+                  BATCH_SEED, "-o", out, "--workers", "2")
     assert f"{recorded} unchanged" in proc.stdout and "0 failed" in proc.stdout
     assert len(manifest_entries(out)) == 20
     assert max(difference_in_heights(ref / rel, out / rel) for rel in _clips(library / "lib")) < TOLERANCE

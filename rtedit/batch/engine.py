@@ -21,6 +21,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator
 
+from distributed import WorkerPlugin
+
 from rtedit.errors import RteditError
 
 BLAS_THREADS = 1
@@ -70,9 +72,21 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             cluster = _local_cluster(workers or os.cpu_count() or 1)
         try:
             with _connected(cluster) as client:
+                client.register_plugin(IgnoreInterrupt())
                 yield client
         finally:
             cluster.close()
+
+
+class IgnoreInterrupt(WorkerPlugin):
+    """Local workers ignore SIGINT: Ctrl+C on a terminal reaches every process of the command, and the
+    client alone stops the run (each worker would print its own traceback); the cluster's close ends them."""
+
+    name = "rtedit-ignore-interrupt"
+
+    def setup(self, worker) -> None:
+        import signal
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _local_cluster(workers: int):
