@@ -45,6 +45,8 @@ def save_usd_side_by_side(items: list, path, *, names=None, force: bool = False,
     as a scene.
     """
     from rtedit.io.usd_points import define_points
+    Gf, _, _, UsdGeom, _, _ = pxr(path)
+    from pxr import Tf
     if not items:
         raise MotionError("nothing to write")
     names = list(names) if names is not None else [f"M{i + 1}" for i in range(len(items))]
@@ -58,7 +60,6 @@ def save_usd_side_by_side(items: list, path, *, names=None, force: bool = False,
     size = figure_height(first) if skeletal else float(np.nanmax(np.nanmax(points, axis=(0, 1)) -
                                                                    np.nanmin(points, axis=(0, 1))))
     step = SPACING * size + float(np.nanmax(points[..., 0]) - np.nanmin(points[..., 0]))
-    from pxr import Gf, Tf, UsdGeom
 
     def fill(stage, root):
         for k, (m, name) in enumerate(zip(items, names)):
