@@ -75,10 +75,17 @@ def test_figures_of_a_built_in_gait_are_its_known_ones(tmp_path):
     assert row["error"] == "" and int(row["frames"]) == motion.n_frames
 
 
-def test_a_table_of_another_kind_is_refused_before_any_work(tmp_path):
+def test_a_table_of_another_kind_or_over_a_file_is_refused_before_any_work(tmp_path):
     proc = rtedit("batch", "info", tmp_path, "-o", tmp_path / "t.txt", check=False)
     assert proc.returncode == 1 and proc.stderr == f"rtedit: error: {tmp_path / 't.txt'}: a table is written as " \
                                                    ".csv or .jsonl (JSON Lines)\n"
+    from rtedit.synth.library import write_library
+    write_library(tmp_path / "lib", 1, cycles=1)
+    (tmp_path / "t.csv").write_text("keep me\n")
+    proc = rtedit("batch", "info", tmp_path / "lib", "-o", tmp_path / "t.csv", check=False)
+    assert proc.returncode == 1 and proc.stderr == f"rtedit: error: {tmp_path / 't.csv'}: file exists; use --force " \
+                                                   "to overwrite it\n"
+    assert (tmp_path / "t.csv").read_text() == "keep me\n"
 
 
 def test_glob_patterns_and_include_choose_the_clips(tmp_path):

@@ -116,8 +116,10 @@ def run_batch_info(args) -> int:
 
     from rtedit.batch.library_info import index_library
     from rtedit.batch.tables import table_kind
+    from rtedit.io.safe_write import check_output
     table_kind(args.output)
     clips = _clips(args)
+    check_output(args.output, force=args.force, inputs=tuple(c.path for c in clips))  # before the cluster starts
     start = time.perf_counter()
     with _client(args) as client:
         figures = index_library(client, clips, args.output, joint_map=joint_map_from_args(args), force=args.force)
