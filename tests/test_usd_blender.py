@@ -10,6 +10,7 @@ time code (Blender frame ``f`` is time code ``f``).
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -26,7 +27,9 @@ from rtedit.motion.units import meters_per_unit
 from rtedit.synth import face_take
 from rtedit.synth.explosion import explosion
 
-pytest.importorskip("pxr", reason='usd-core is not installed (pip install -e ".[usd]")')
+@pytest.fixture(autouse=True)
+def _usd_core():
+    require(importlib.util.find_spec("pxr") is not None, 'usd-core is not installed (pip install -e ".[usd]")')
 
 BLENDER_PYTHON = Path(os.environ.get("RTEDIT_BLENDER_PYTHON", REPO / ".venv-blender" / "bin" / "python"))
 HERE = Path(__file__).parent

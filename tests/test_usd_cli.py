@@ -3,8 +3,11 @@ motion beside it (``--components``), and the refusals."""
 
 from __future__ import annotations
 
+import importlib.util
 import numpy as np
 import pytest
+
+from conftest import require
 
 from rtedit import pipeline
 from rtedit.cli import main
@@ -18,7 +21,9 @@ from rtedit.io.usd_stage import validation_errors
 from rtedit.motion.kinematics import height, positions
 from rtedit.synth import generate
 
-pytest.importorskip("pxr", reason='usd-core is not installed (pip install -e ".[usd]")')
+@pytest.fixture(autouse=True)
+def _usd_core():
+    require(importlib.util.find_spec("pxr") is not None, 'usd-core is not installed (pip install -e ".[usd]")')
 
 
 def _figures(path) -> dict:

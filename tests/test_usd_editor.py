@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import importlib.util
 import numpy as np
 import pytest
+
+from conftest import require
 
 from gui_runner import scenario
 from rtedit.io import load
 from rtedit.motion.kinematics import height, positions
 
-pytest.importorskip("pxr", reason='usd-core is not installed (pip install -e ".[usd]")')
+@pytest.fixture(autouse=True)
+def _usd_core():
+    require(importlib.util.find_spec("pxr") is not None, 'usd-core is not installed (pip install -e ".[usd]")')
 
 
 def test_export_from_the_editor_writes_the_result_as_usd(display, workdir, tmp_path):

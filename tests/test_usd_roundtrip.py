@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 
 import numpy as np
 import pytest
-from conftest import clip_path
+from conftest import clip_path, require
 
 from rtedit.io import load, save, stated_units
 from rtedit.io.usd_files import save_usd_side_by_side
@@ -18,7 +19,9 @@ from rtedit.motion.units import guess_units, meters_per_unit
 from rtedit.synth import face_take, generate
 from rtedit.synth.explosion import explosion
 
-pxr = pytest.importorskip("pxr", reason='usd-core is not installed (pip install -e ".[usd]")')
+@pytest.fixture(autouse=True)
+def _usd_core():
+    require(importlib.util.find_spec("pxr") is not None, 'usd-core is not installed (pip install -e ".[usd]")')
 
 
 def _stage(path):
@@ -196,8 +199,8 @@ BAD_USD = {
     "ids.usda": (('#usda 1.0\ndef Points "P" {\n  point3f[] points.timeSamples = { 0: [(0,0,0), (1,1,1)], '
                  '1: [(0,0,0)] }\n  int64[] ids.timeSamples = { 0: [1, 2], 1: [1, 2] }\n}\n'),
                  "/P at time 1: 1 points but 2 ids"),
-    "nan_cloud.usda": ('#usda 1.0\ndef Points "P" {\n  point3f[] points.timeSamples = { 0: [(0,0,0)], '
-                       '1: [(0,nan,0), (1,1,1)] }\n}\n', "/P at time 1: point 0 is not finite"),
+    "nan_cloud.usda": (('#usda 1.0\ndef Points "P" {\n  point3f[] points.timeSamples = { 0: [(0,0,0)], '
+                       '1: [(0,nan,0), (1,1,1)] }\n}\n'), "/P at time 1: point 0 is not finite"),
     "shapes.usda": (('#usda 1.0\ndef Mesh "M" (prepend apiSchemas = ["SkelBindingAPI"]) {\n'
                     '  point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n  int[] faceVertexCounts = [3]\n'
                     '  int[] faceVertexIndices = [0, 1, 2]\n  uniform token[] skel:blendShapes = ["a"]\n}\n'),
