@@ -111,11 +111,18 @@ def test_a_face_result_is_the_face_mesh_the_markers_drive(face_takes, tmp_path):
     out, markers = tmp_path / "sad.usdc", tmp_path / "sad_markers.npz"
     for path in (out, markers):
         assert main(["edit", face_takes[1], "-k", "4", "--scale", "1:1.5", "-o", str(path)]) == 0
+    from pxr import Usd, UsdGeom
     rig = FaceRig.default()
-    mesh, want = load(out), rig.deform(load(markers))
-    assert mesh.n_frames == want.shape[0] and mesh.n_points > rig.n_vertices  # the closed head's parts too
+    written = load(markers)
+    want = rig.deform(written)
+    stage = Usd.Stage.Open(str(out))
+    points = UsdGeom.Mesh(stage.GetPrimAtPath("/Root/Face")).GetPointsAttr()
+    mesh = np.array([np.array(points.Get(f)) for f in range(want.shape[0])])
+    assert points.GetNumTimeSamples() == want.shape[0] and mesh.shape[1] > rig.n_vertices  # the head's parts
     size = np.ptp(want.reshape(-1, 3), axis=0).max()
-    assert np.abs(mesh.positions[:, :rig.n_vertices] - want).max() < 1e-6 * size
+    assert np.abs(mesh[:, :rig.n_vertices] - want).max() < 1e-6 * size
+    back = load(out)  # rtedit reads the markers back: what the face was made from
+    assert back.names == written.names and np.nanmax(np.abs(back.positions - written.positions)) < 1e-6 * size
     assert validation_errors(out) == []
 
 

@@ -3,7 +3,8 @@
 - Markers that drive a face rtedit knows (its marker layout, OpenFace's 68
   landmarks: :func:`rtedit.render.face_views.rig_for`) are written as that
   face, a ``UsdGeomMesh`` with the topology once and points and normals per
-  frame (the closed head the editor draws, :func:`rtedit.render.face_mesh.face_geometry`);
+  frame (the closed head the editor draws, :func:`rtedit.render.face_mesh.face_geometry`),
+  with the markers beside it as ``UsdGeomPoints`` (what rtedit reads back);
   other data go to :func:`rtedit.io.save`.
 - ``--components`` on a face model: the mesh ``C`` (the mean) with one
   ``UsdSkelBlendShape`` per component, its per-vertex basis ``G_i = W (P A)_i``
@@ -52,7 +53,8 @@ def save_result(result, path, *, force: bool = False, inputs: tuple = ()) -> Non
     geometry = face_geometry(rig)
     vertices = geometry.extend(rig.deform(result))
     write_mesh_usd(path, vertices, geometry.triangles, fps=result.fps, units=result.units,
-                   normals=np.stack([geometry.normals(v) for v in vertices]), force=force, inputs=inputs)
+                   normals=np.stack([geometry.normals(v) for v in vertices]), markers=result, force=force,
+                   inputs=inputs)
 
 
 def save_model(model, path, *, components: bool, force: bool = False, inputs: tuple = ()) -> None:

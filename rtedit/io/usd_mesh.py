@@ -29,12 +29,12 @@ from rtedit.io.usd_stage import (
 )
 from rtedit.motion.point_motion import PointMotion
 
-FACE = f"{ROOT}/Face"
+FACE, MARKERS = f"{ROOT}/Face", f"{ROOT}/Markers"
 
 
 def write_mesh_usd(path, points: np.ndarray, faces: np.ndarray, *, fps: float, units: str,
                    normals: np.ndarray | None = None, shapes: np.ndarray | None = None,
-                   weights: np.ndarray | None = None, shape_names=None, force: bool = False,
+                   weights: np.ndarray | None = None, shape_names=None, markers=None, force: bool = False,
                    inputs: tuple = ()) -> None:
     """Write an animated mesh, or a rest mesh with animated blend shapes.
 
@@ -52,6 +52,9 @@ def write_mesh_usd(path, points: np.ndarray, faces: np.ndarray, *, fps: float, u
         Each shape's weight per frame (the component values ``u_i(t)``).
     shape_names : sequence of str, optional
         Default ``C1, C2, ...``.
+    markers : PointMotion, optional
+        The markers that drive the mesh, written beside it as ``/Root/Markers``
+        (:mod:`rtedit.io.usd_points`); :func:`rtedit.io.load` then reads them back.
     """
     points = np.asarray(points, dtype=np.float64)
     if shapes is not None:
@@ -65,6 +68,9 @@ def write_mesh_usd(path, points: np.ndarray, faces: np.ndarray, *, fps: float, u
 
     def fill(stage, root):
         _define_mesh(stage, points, faces, normals, shapes, weights, shape_names)
+        if markers is not None:
+            from rtedit.io.usd_points import define_points
+            define_points(stage, MARKERS, markers)
 
     write_stage(path, fill, fps=fps, n_frames=n_frames, meters_per_unit=stage_units(units), force=force,
                 inputs=inputs)
