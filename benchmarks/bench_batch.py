@@ -5,8 +5,10 @@ Figures: clips/s and frames/s of each; the speed-up of 2 workers over the loop (
 the overhead per clip of going through Dask, (1 worker - loop) / clips (target < 20 ms); the client's
 peak resident memory (the ``rtedit batch info`` command, sampled) on a library of 200 and of 2,000 clips
 (target: no growth with the library's size); and, as this machine is shared, how many times one process's
-speed two plain NumPy processes reach in the same run (the ceiling of any 2-worker figure). The local cluster's start is timed apart and not counted in the rates. Every task
-and the loop compute with one BLAS thread (as the batch's workers do).
+speed two plain NumPy processes reach, at the start and at the end (the ceiling of any 2-worker figure).
+The local cluster's start is timed apart and not counted in the rates; the workers and the loop run each
+task's code once before they are timed. Every task and the loop compute with one BLAS thread (as the
+batch's workers do).
 
 Run: python benchmarks/bench_batch.py [--clips 200] [--memory-clips 2000]
 """
@@ -127,7 +129,8 @@ def main() -> None:
         source = StyleSource(str(tmp / "sneak.bvh"))
         clips = find_clips([tmp / "lib"])
         frames = sum(clip_info(c.path)["frames"] for c in clips)
-        print(f"{frames} frames in all\n")
+        print(f"{frames} frames in all; the machine's parallel ceiling now: 2 processes of plain NumPy work ran "
+              f"{parallel_ceiling():.2f}x one\n")
 
         warm = (clips[0].path, str(tmp / "warm.bvh"))
         warm_up(warm, source)
@@ -164,8 +167,8 @@ def main() -> None:
             for inputs, n in ((tmp / "lib", args.clips), (big, args.memory_clips)):
                 peak = client_peak_rss(client.scheduler.address, inputs, tmp / "memory.csv")
                 print(f"  {n:5d} clips: peak resident memory of the client {peak:6.1f} MB")
-        print(f"\nthe machine's parallel ceiling now: 2 processes of plain NumPy work ran {parallel_ceiling():.2f}x "
-              f"one; load average {os.getloadavg()[0]:.2f}")
+        print(f"\nthe machine's parallel ceiling at the end: 2 processes of plain NumPy work ran "
+              f"{parallel_ceiling():.2f}x one; load average {os.getloadavg()[0]:.2f}")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

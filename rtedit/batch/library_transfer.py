@@ -9,6 +9,7 @@ from rtedit.batch.clip_transfer import COLUMNS, StyleSource, clip_settings, lear
 from rtedit.batch.clips import clip_seed, file_sha256, output_paths
 from rtedit.batch.tables import write_table
 from rtedit.edit.settings import Settings
+from rtedit.errors import RteditError
 from rtedit.pipeline import load_inputs
 
 SUMMARY = "summary.csv"
@@ -39,7 +40,13 @@ def style_library(client, clips: list, outputs: list, outdir: Path, source: Styl
     record = {"transfer": settings.to_dict(), "style": {Path(p).name: file_sha256(p) for p in source.files}}
     if source.neutral:
         style = client.submit(learn_style, source, settings, pure=False)
-        style.result()  # a style that cannot be learned is one error before any clip, not one per clip
+        try:  # a style that cannot be learned is one error before any clip, not one per clip
+            style.result()
+        except RteditError:
+            raise
+        except Exception as e:
+            raise RteditError(f"no style could be learned from {source.neutral} and {source.style}: "
+                              f"{type(e).__name__}: {e}") from None
     else:
         style = None
 
