@@ -92,8 +92,9 @@ def test_golden_sprites_fire_then_smoke(gl, cloud, update):
     px = red.reshape(-1, 3).astype(int)
     glowing = px[px[:, 0] > 150]  # not the grey dust
     assert glowing.shape[0] > 200 and np.median(glowing[:, 1]) < 110  # red-orange
-    cap = smoke[: smoke.shape[0] // 2][_plume(smoke[: smoke.shape[0] // 2])].astype(int)
-    assert cap.size and np.median(np.abs(cap[:, 0] - cap[:, 2])) < 30  # the cap is grey smoke by now
+    sky = smoke[: smoke.shape[0] // 2].astype(int)
+    cap = sky[np.abs(sky - np.round(np.array(BACKGROUND) * 255)).max(axis=-1) > 25]
+    assert cap.shape[0] > 300 and np.median(np.abs(cap[:, 0] - cap[:, 2])) < 30  # the cap is grey smoke by now
 
 
 def test_the_gpu_path_draws_what_the_cpu_path_draws(gl, cloud, model):
@@ -175,3 +176,24 @@ def test_golden_trails_of_the_original_and_the_edited_explosion(gl, cloud, model
     assert abs(top_o[-1, 1] - top_height) < 0.1 * top_height  # the top is the plume's top
     green = (img[..., 1].astype(int) > 180) & (img[..., 0].astype(int) < 150)
     assert green.sum() > 50  # the top's path drawn
+
+
+def test_large_clouds_splatted_by_a_compute_pass_look_as_the_point_sprites_do(gl, cloud, monkeypatch):
+    """The compute path (from SPLAT_ABOVE particles) against the point sprites, on sprites of about a pixel:
+    the same light in the same places (order-independent sums against blending in order)."""
+    import rtedit.render.particle_layer as particle_layer
+    size = (480, 270)
+    track = ParticlePointsTrack(gl, cloud, point_size=0.12)
+    cam = Camera((0.0, 8.0, 0.0), 45.0, 30.0, 10.0, 35.0)
+    views = [View([track], cam, (0, 0) + size, follow=False, ground=False)]
+    points = _image(gl, views, 40, cloud.fps, size).astype(float)
+    monkeypatch.setattr(particle_layer, "SPLAT_ABOVE", 0)
+    assert track.layer.splatted
+    splat = _image(gl, views, 40, cloud.fps, size).astype(float)
+    background = np.array(BACKGROUND) * 255
+    # Light added, in blocks of 6 x 6 pixels (a splat is 2 x 2 pixels, a point sprite at least 2.26 across).
+    added_p, added_s = ((img - background).clip(0).reshape(45, 6, 80, 6, 3).sum(axis=(1, 3)) for img in
+                        (points, splat))
+    lit_p, lit_s = (a.max(axis=-1) > 60 for a in (added_p, added_s))
+    assert lit_p.sum() > 100 and (lit_p & lit_s).sum() > 0.9 * lit_p.sum()  # the same places
+    np.testing.assert_allclose(added_s.sum(axis=(0, 1)), added_p.sum(axis=(0, 1)), rtol=0.2)  # as much light

@@ -12,9 +12,16 @@ A :class:`ParticleLayer` draws one point sprite per particle with
   (:func:`~rtedit.motion.temperature_ramp.ramp_table`, uploaded once as a
   texture: the one source of the colours);
 - the sprite is sized in world units (attenuated with distance), wider as
-  it cools (smoke spreads), with a smooth falloff; sprites smaller than a
-  pixel keep one pixel and give up opacity in proportion, so a million
-  particles read as a density rather than as noise;
+  it cools (smoke spreads), with a smooth falloff; by default as many
+  overlap whatever the count (:func:`sprite_size`); sprites narrower than
+  2.26 pixels are drawn that wide and give up light and opacity to hold as
+  much as their size would, so a million particles read as a density
+  rather than as noise;
+- from :data:`SPLAT_ABOVE` particles a compute pass splats each sprite's
+  light and opacity over the 2 x 2 pixels about its centre with integer
+  atomics, and one full-screen pass composites the sums (order-independent:
+  on a software rasteriser a point costs far more through the graphics
+  pipeline than through a compute pass);
 - premultiplied blending without sorting: glowing fire adds light, smoke
   hides what is behind it; depth is tested, not written;
 - particles are drawn only between their first and last frame alive
@@ -35,9 +42,12 @@ from rtedit.render.layers import Reconstruction
 from rtedit.render.particle_trails import Trails
 
 RAMP_SIZE = 256
+SPLAT_ABOVE = 60_000  # particles: from this many the sprites are splatted by a compute pass
+SPLAT_UNIT = 256.0    # fixed-point units of light and opacity in the splat's sums (16 bits: sums to 255)
+DEFINES = {"RAMP_SIZE": f"{RAMP_SIZE}.0", "SPLAT_UNIT": f"{SPLAT_UNIT}"}
 SMOKE_GROWTH = 1.8   # a cold sprite's width, times a hot one's
-DEPTH = 6.0          # a sprite's light and opacity at its centre, times the particles along a line of sight
-SPRITE_SCALE = 1.0   # the default sprite's width, times the particles' mean spacing in their volume
+INTENSITY = 0.25     # a sprite's light and opacity at its centre, for a plume of many
+COVER = 5.0          # the plume's sprites, seen from a side, overlap about COVER / (its share of its extent squared)
 
 
 class ParticleReconstruction(Reconstruction):
@@ -113,18 +123,65 @@ class ParticleLayer:
         if self.intensity is None:
             self.intensity = sprite_intensity(self.recon.n_points)
 
+    @property
+    def splatted(self) -> bool:
+        """Whether the sprites are splatted by a compute pass (:data:`SPLAT_ABOVE` particles or more)."""
+        return self.recon.n_points >= SPLAT_ABOVE
+
+    def prepare(self, renderer, camera, viewport) -> None:
+        """The compute half, before anything is drawn in the frame (the renderer calls it): large clouds'
+        sprites splatted into the layer's two sum images."""
+        if not self.splatted:
+            return
+        size = (int(viewport[2]), int(viewport[3]))
+        images = renderer._gpu.get(self, "splat", lambda: _sum_images(renderer.ctx, size), version=size)
+        empty = renderer._gpu.get(renderer, "particle splat empty", lambda: (renderer.ctx.buffer(
+            reserve=4 * size[0] * size[1]),), version=size)[0]
+        for unit, image in enumerate(images):
+            image.write(empty)  # an upload clears faster than a compute pass here
+            image.bind_to_image(unit, read=True, write=True)
+        prog = renderer.shaders.compute("particle_splat.comp", defines=DEFINES)
+        self._look(renderer, prog, camera, viewport)
+        prog["viewport_size"].value = size
+        prog.run((self.recon.n_points + 255) // 256)
+        renderer.ctx.memory_barrier()
+
     def draw(self, renderer, vp: bytes, camera, viewport) -> None:
-        """Draw the sprites (the renderer calls this for the layer)."""
+        """Draw the sprites (the renderer calls this for the layer), then the trails if shown."""
         ctx, mgl = renderer.ctx, renderer.moderngl
-        prog = renderer.shaders.program("particle.vert", "particle.frag", defines={"RAMP_SIZE": f"{RAMP_SIZE}.0"})
-        ramp = renderer._gpu.get(renderer, "particle ramp", lambda: (_ramp_texture(ctx),))[0]
-        ramp.use(0)
+        ctx.enable(mgl.BLEND)
+        ctx.blend_func = mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA
+        target = ctx.fbo  # depth is tested, not written (the bound framebuffer holds the mask)
+        target.depth_mask = False
+        if self.splatted:
+            images = renderer._gpu.get(self, "splat", lambda: (), version=(int(viewport[2]), int(viewport[3])))
+            prog = renderer.shaders.program("fullscreen.vert", "particle_splat.frag", defines=DEFINES)
+            for unit, (image, name) in enumerate(zip(images, ("light_rg", "light_ba"))):
+                image.use(unit)
+                prog[name].value = unit
+            prog["viewport_origin"].value = (int(viewport[0]), int(viewport[1]))
+            renderer._shared_vao("particle splat", prog).render(vertices=3)
+        else:
+            prog = renderer.shaders.program("particle.vert", "particle.frag", defines=DEFINES)
+            self._look(renderer, prog, camera, viewport)
+            ctx.enable(mgl.PROGRAM_POINT_SIZE)
+            renderer._shared_vao("particles", prog).render(mgl.POINTS, vertices=self.recon.n_points)
+            ctx.disable(mgl.PROGRAM_POINT_SIZE)
+        ctx.disable(mgl.BLEND)
+        if self.show_trails and self.trails is not None:
+            particle_trails.draw(renderer, self.trails, self, self.recon.world, vp, self.frame)
+        target.depth_mask = True
+
+    def _look(self, renderer, prog, camera, viewport) -> None:
+        """The uniforms of particle_look.glsl, the reconstruction, the ramp and the lifetimes bound."""
+        ctx = renderer.ctx
+        renderer._gpu.get(renderer, "particle ramp", lambda: (_ramp_texture(ctx),))[0].use(2)
         self.recon.bind(prog)
         if self.lifetimes is not None:
             renderer._gpu.get(self, "lifetimes", lambda: (ctx.buffer(self.lifetimes.astype("f4").tobytes()),))[0] \
                 .bind_to_storage_buffer(3)
         prog["use_lifetimes"].value = self.lifetimes is not None
-        prog["view_projection"].write(vp)
+        prog["view_projection"].write(camera.view_projection(viewport[2] / max(viewport[3], 1)).astype("f4"))
         prog["sprite_size"].value = float(self.size)
         prog["smoke_growth"].value = SMOKE_GROWTH
         prog["viewport_height"].value = float(viewport[3])
@@ -132,17 +189,16 @@ class ParticleLayer:
         prog["frame"].value = float(self.frame)
         prog["cold"].value, prog["hot"].value = float(self.cold), float(self.hot)
         prog["intensity"].value = float(self.intensity)
-        prog["ramp"].value = 0
+        prog["ramp"].value = 2
         prog["glow"].value = GLOW
-        ctx.enable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
-        ctx.blend_func = mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA
-        target = ctx.fbo  # depth is tested, not written (the bound framebuffer holds the mask)
-        target.depth_mask = False
-        renderer._shared_vao("particles", prog).render(mgl.POINTS, vertices=self.recon.n_points)
-        ctx.disable(mgl.BLEND | mgl.PROGRAM_POINT_SIZE)
-        if self.show_trails and self.trails is not None:
-            particle_trails.draw(renderer, self.trails, self, self.recon.world, vp, self.frame)
-        target.depth_mask = True
+
+
+def _sum_images(ctx, size) -> tuple:
+    """The splat's two sum images (red | green << 16, blue | opacity << 16 a pixel)."""
+    images = tuple(ctx.texture(size, 1, dtype="u4") for _ in range(2))
+    for image in images:
+        image.filter = (ctx.NEAREST, ctx.NEAREST)
+    return images
 
 
 def _ramp_texture(ctx):
@@ -171,20 +227,23 @@ def lifetimes(motion, rows: tuple) -> np.ndarray | None:
 def sprite_size(samples: np.ndarray) -> float:
     """The default sprite width for particles at ``samples`` (frames, n, 3).
 
-    :data:`SPRITE_SCALE` times their mean spacing if they filled the cube
-    of their extent, ``extent / n ** (1/3)``: neighbours' sprites overlap,
-    so a plume reads as a body of fire and smoke at any count.
+    ``extent * sqrt(COVER / n)``: seen from any side, the sprites of the
+    plume overlap a fixed number of times whatever their count, so it reads
+    as a body of fire and smoke, and what a frame fills (the cost on a
+    software rasteriser) does not grow with the particles; a million make
+    sprites smaller than a pixel (they give up opacity instead).
     """
     some = samples[:: max(1, samples.shape[0] // 24)]  # some 24 frames spread over the clip
     extent = float(np.ptp(some.reshape(-1, 3), axis=0).max())
-    return SPRITE_SCALE * extent / max(samples.shape[1], 1) ** (1.0 / 3.0)
+    return extent * float(np.sqrt(COVER / max(samples.shape[1], 1)))
 
 
 def sprite_intensity(n_points: int) -> float:
     """A sprite's light and opacity at its centre for ``n_points`` particles of :func:`sprite_size`.
 
-    A line of sight through the plume meets about ``n ** (1/3)`` of them,
-    so their light adds up to about the same whatever their number: fire
-    stays fire, not a white blot, and smoke lets some light through.
+    As many overlap along a line of sight whatever their count, so their
+    light adds up to about the same: fire stays fire, not a white blot,
+    and smoke lets some light through. Fewer than a few hundred particles
+    hardly overlap and draw at full strength.
     """
-    return float(np.clip(DEPTH / max(n_points, 1) ** (1.0 / 3.0), 0.02, 0.8))
+    return float(np.clip(INTENSITY * (max(n_points, 1) / 500.0) ** -0.25, INTENSITY, 0.8))

@@ -134,6 +134,8 @@ class Renderer:
                 self._splat_compute(layer, vp, viewport)
             elif isinstance(layer, FaceLayer):
                 face_layer.prepare(self, layer)
+            elif hasattr(layer, "prepare"):  # a layer with compute work of its own (particle sprites)
+                layer.prepare(self, scene.camera, viewport)
 
     def idle(self) -> None:
         """Bind the renderer's own 1x1 framebuffer (before releasing a target that is bound)."""
