@@ -63,6 +63,26 @@ def test_pxr_skinning_puts_the_joints_where_rtedit_puts_them(tmp_path):
     assert capsules.IsValid() and UsdSkel.BindingAPI(capsules).GetSkeletonRel().GetTargets()
 
 
+def test_the_capsule_figure_has_the_renderers_sizes():
+    """The USD figure's spheres and tubes have the radii the renderer draws (one place for them)."""
+    from rtedit.motion.capsule_mesh import capsule_mesh, skeleton_topology, sphere
+    from rtedit.motion.roles import rest_points
+    from rtedit.render.layers import SkeletonLayer
+    m = generate("sneak", cycles=1)[:2]
+    sk, h = m.skeleton, 1.7
+    joints, parents, sides, head = skeleton_topology(sk)
+    bone, joint = SkeletonLayer(None, parents, sides, h, head=head).instance_data()
+    points, _, bound = capsule_mesh(sk, h)
+    rest, n_ball = rest_points(sk), len(sphere()[0])
+    for k, j in enumerate(joints):
+        ball = points[bound == j][:n_ball]  # a joint's sphere comes first among its points, its tubes after
+        np.testing.assert_allclose(np.linalg.norm(ball - rest[j], axis=1), joint["radius"][k], rtol=1e-6)
+    root = joints[parents[1]]
+    tube = points[bound == root][n_ball:n_ball + 24]  # the first bone: 12 points at the parent, 12 at the child
+    np.testing.assert_allclose(np.linalg.norm(tube[:12] - rest[root], axis=1), bone["radii"][0][0], rtol=1e-6)
+    np.testing.assert_allclose(np.linalg.norm(tube[12:] - rest[joints[1]], axis=1), bone["radii"][0][1], rtol=1e-6)
+
+
 def test_particles_come_back_with_births_ids_and_temperature(tmp_path):
     p = explosion(1500, frames=30)
     assert p.alive is not None and not p.alive[0].all()  # some are born mid-sequence

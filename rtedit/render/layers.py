@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rtedit.motion.capsule_mesh import BONE_RADII, HEAD_RADIUS, JOINT_RADIUS
 from rtedit.render.shaders import DEFAULT_DEFINES
 
 MAX_COEFFS = DEFAULT_DEFINES["MAX_COEFFS"]
@@ -167,14 +168,14 @@ class SkeletonLayer:
         colors = [self._tint(self.sides[j]) for _, j in bones]
         bone = np.zeros(len(bones), dtype=[("joints", "i4", 2), ("radii", "f4", 2), ("color", "f4", 3)])
         bone["joints"] = bones
-        bone["radii"] = [(0.021 * h, 0.015 * h)] * len(bones)
+        bone["radii"] = [(BONE_RADII[0] * h, BONE_RADII[1] * h)] * len(bones)
         bone["color"] = colors
         joint = np.zeros(len(self.parents), dtype=[("joint", "i4"), ("radius", "f4"), ("color", "f4", 3)])
         joint["joint"] = np.arange(len(self.parents))
-        joint["radius"] = 0.024 * h
+        joint["radius"] = JOINT_RADIUS * h
         joint["color"] = [self._tint(s) * 0.85 for s in self.sides]
         if self.head is not None:
-            joint["radius"][self.head] = 0.062 * h
+            joint["radius"][self.head] = HEAD_RADIUS * h
             joint["color"][self.head] = self.color
         return bone, joint
 
