@@ -125,15 +125,15 @@ def test_markers_on_one_vertex_and_flat_marker_sets_are_refused(face, model):
 
 # --------------------------------------------------------------------------- against the true mesh
 
-def test_a_jaw_opening_halves_the_baseline_error_with_farthest_point_markers(errors, layouts):
+def test_a_jaw_opening_halves_the_baseline_error_with_the_built_in_and_farthest_point_markers(errors, layouts):
     for lay in layouts:
-        if lay.startswith("farthest"):
+        if lay.startswith("farthest") or lay == "built-in":  # the built-in layout has markers under the chin
             assert ratio(errors, lay, "jaw open") <= 0.5, table(errors, layouts, ["jaw open"])
 
 
 def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(errors, layouts, face):
-    """What the map reaches on every layout: measured 0.55-0.59 (jaw, built-in and landmarks), 0.32-0.36
-    (jaw, farthest-point), 0.68-0.81 on average over the eight expressions."""
+    """What the map reaches on every layout: measured 0.59 (jaw, the 68 landmarks), 0.45 (jaw, built-in),
+    0.32-0.40 (jaw, farthest-point), 0.68-0.81 on average over the eight expressions."""
     names = list(truth_expressions(face))
     for lay in layouts:
         assert ratio(errors, lay, "jaw open") <= 0.62, table(errors, layouts, names)

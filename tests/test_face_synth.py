@@ -78,8 +78,8 @@ def test_the_layout_has_109_named_markers_on_distinct_vertices_with_region_label
     assert len(set(layout.vertices.tolist())) == 109
     assert set(layout.labels) == set(LABELS)
     counts = layout.counts()
-    assert counts == {"mouth": 12, "upper_lip": 8, "lower_lip": 8, "jaw": 12, "brows": 14, "eyelids": 14,
-                      "cheeks": 18, "forehead": 15, "stable": 8}
+    assert counts == {"mouth": 12, "upper_lip": 8, "lower_lip": 8, "jaw": 17, "brows": 14, "eyelids": 14,
+                      "cheeks": 18, "forehead": 10, "stable": 8}  # five of the jaw's under the chin
     regions = layout.regions
     assert len(regions["mouth"]) == 28 and set(regions["upper_lip"]) < set(regions["mouth"])
     # Built from the mesh, deterministically.

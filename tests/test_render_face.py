@@ -252,19 +252,32 @@ def test_no_view_shows_through_the_head(gl, model, takes):
     mouth dark (the cavity, not the inside of the back of the head), the eyes white and iris (not skin)."""
     from scipy.ndimage import binary_fill_holes
 
+    from rtedit.render import face_layer
     from rtedit.render.camera import Camera
     from rtedit.render.compose import View
     from rtedit.render.face_layer import FaceModelTrack
-    size = (160, 120)
     track = FaceModelTrack(gl, model, take=1)
     frame = _open_frame(takes)
     names = track.rig.marker_names
     markers = track.positions_at(frame)
     mouth = markers[[names.index(n) for n in ("UpperLipInner_C", "LowerLipInner_C")]].mean(axis=0)
-    for yaw, pitch in ((0, 0), (0, -30), (35, 10), (-60, -15), (180, 0), (90, 0), (20, -80)):
-        view = View([track], Camera(tuple(mouth), 45.0, yaw, pitch), (0, 0) + size, follow=False, ground=False)
-        mask = _foreground(_image(gl, [view], size, frame / track.fps))
-        assert (binary_fill_holes(mask) == mask).all(), f"a hole in the head seen from yaw {yaw}, pitch {pitch}"
+    # A hole stays enclosed at four times the size; a gap behind an ear that closes into an enclosed pixel
+    # at 160x120 opens. The coarse level (small views) as well as the full mesh.
+    below = face_layer.COARSE_BELOW
+    try:
+        for level, face_layer.COARSE_BELOW in (("full mesh", 0), ("coarse level", 10 ** 6)):
+            for yaw, pitch in ((0, 0), (0, -30), (35, 10), (-60, -15), (180, 0), (90, 0), (20, -80)):
+                for size in ((160, 120), (640, 480)):
+                    view = View([track], Camera(tuple(mouth), 45.0, yaw, pitch), (0, 0) + size, follow=False,
+                                ground=False)
+                    mask = _foreground(_image(gl, [view], size, frame / track.fps))
+                    if (binary_fill_holes(mask) == mask).all():
+                        break
+                else:
+                    raise AssertionError(f"a hole in the head seen from yaw {yaw}, pitch {pitch} ({level})")
+    finally:
+        face_layer.COARSE_BELOW = below
+    size = (160, 120)
     for yaw, pitch in ((0, 0), (25, -20), (-30, 15)):
         cam = Camera(tuple(mouth), 6.0, yaw, pitch)
         img = _image(gl, [View([track], cam, (0, 0) + size, follow=False, ground=False)], size, frame / track.fps)

@@ -17,8 +17,10 @@ The layout is built from the mesh, deterministically (:func:`build_layout`):
    the nearest front-facing vertex; stable markers at the vertex the
    expression shapes move least near their place.
 3. Farthest-point fill of the remaining places in the mouth ring, the
-   cheeks and the forehead, on the subject's left half, away from every
-   marker already placed, mirrored to the right half (the mesh is symmetric).
+   cheeks, the forehead and under the chin (a jaw opening moves it; the
+   map from markers to the mesh would extrapolate there), on the subject's
+   left half, away from every marker already placed, mirrored to the right
+   half (the mesh is symmetric).
 
 Names end in ``_L`` (subject's left, +X), ``_R`` or ``_C`` (midline), with a
 number counting outwards where a side has several. Each marker has one
@@ -186,6 +188,11 @@ class _Builder:
             raise MotionError(f"no vertex within {radius} of {np.round(point, 2)} for a stable marker")
         return near[int(np.argmin(self.motion[near] + 1e-6 * np.linalg.norm(self.v[near] - point, axis=1)))]
 
+    def farthest(self, pool):
+        """The vertex of ``pool`` farthest from every marker placed so far."""
+        d = np.min(np.linalg.norm(self.v[pool][:, None] - self.v[self.vertices][None], axis=2), axis=1)
+        return pool[int(np.argmax(d))]
+
     def fill(self, stem, label, pool, pairs):
         """Farthest-point fill on the left half of ``pool``, mirrored; numbered top to bottom."""
         pool = pool[self.v[pool, 0] > MIDLINE]
@@ -267,9 +274,14 @@ def build_layout(face) -> MarkerLayout:
     cheeks = b.front_narrow[(x > P(35)[0] + 0.3) & (y > P(54)[1] - 1.0) & (y < P(46)[1] - 0.8)
                             & (x < contour - 1.0) & (to_lips > 1.0)]
     b.fill("Cheek", "cheeks", cheeks, 8)
-    b.add("Forehead_C", b.snap_front(0.0, top + 2.0), "forehead")
     forehead = b.front_narrow[(y > top + 1.1) & (y < top + 3.3) & (np.abs(x) < P(26)[0] - 0.3)]
-    b.fill("Forehead", "forehead", forehead, 7)
+    b.fill("Forehead", "forehead", forehead, 5)
+
+    # Under the chin: a jaw opening moves it, and without markers there every map extrapolates the chin's
+    # motion badly (the jaw's error falls from 0.55 to 0.45 of the baseline map's).
+    under = b.narrow[v[b.narrow, 1] < P(8)[1] + 0.3]
+    b.add("UnderChin_C", b.farthest(under[np.abs(v[under, 0]) < MIDLINE]), "jaw")
+    b.fill("UnderChin", "jaw", under, 2)
 
     layout = MarkerLayout(tuple(b.names), np.array(b.vertices), tuple(b.labels))
     if len(layout) != N_MARKERS:
