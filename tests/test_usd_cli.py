@@ -36,9 +36,8 @@ def _figures(path) -> dict:
         skel = UsdSkel.Skeleton(stage.GetPrimAtPath(root.GetPath().AppendChild("Skeleton")))
         query = cache.GetSkelQuery(skel)
         frames = query.GetAnimQuery().GetJointTransformTimeSamples()
-        offset = np.array(UsdGeom.Xformable(root).ComputeLocalToWorldTransform(0).ExtractTranslation())
-        out[root.GetName()] = np.array([np.array(query.ComputeJointSkelTransforms(Usd.TimeCode(f)))[:, 3, :3]
-                                        for f in frames]) + offset
+        out[root.GetName()] = np.array([np.array(query.ComputeJointWorldTransforms(
+            UsdGeom.XformCache(Usd.TimeCode(f))))[:, 3, :3] for f in frames])
     return out
 
 

@@ -48,8 +48,9 @@ def test_a_cmu_clip_comes_back_frame_for_frame(mocap, tmp_path, suffix):
 
 
 def test_pxr_skinning_puts_the_joints_where_rtedit_puts_them(tmp_path):
-    """USD's own kinematics (UsdSkel) of the written animation equals rtedit's forward kinematics."""
-    from pxr import Usd, UsdSkel
+    """USD's own kinematics (UsdSkel, in the world: the root's path rides on the Skeleton prim) of the
+    written animation equals rtedit's forward kinematics."""
+    from pxr import Usd, UsdGeom, UsdSkel
     m = generate("sneak", cycles=1)[:40]
     path = tmp_path / "sneak.usdc"
     save(m, path)
@@ -57,10 +58,42 @@ def test_pxr_skinning_puts_the_joints_where_rtedit_puts_them(tmp_path):
     query = UsdSkel.Cache().GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath("/Root/Figure/Skeleton")))
     p = positions(m)
     for f in range(m.n_frames):
-        usd = np.array(query.ComputeJointSkelTransforms(Usd.TimeCode(f)))[:, 3, :3]
+        usd = np.array(query.ComputeJointWorldTransforms(UsdGeom.XformCache(Usd.TimeCode(f))))[:, 3, :3]
         assert np.abs(usd - p[f]).max() < 1e-6 * height(m), f"frame {f}"
     capsules = stage.GetPrimAtPath("/Root/Figure/Capsules")
     assert capsules.IsValid() and UsdSkel.BindingAPI(capsules).GetSkeletonRel().GetTargets()
+
+
+@pytest.mark.parametrize("moves", ["root", "joints", "nothing"])
+def test_translations_are_sampled_where_they_change(tmp_path, moves):
+    """The root's path alone (BVH) rides on the SkelRoot, one vector a frame; a joint below the root that
+    translates samples every joint's translation; a figure standing still samples none. Each comes back,
+    and UsdSkel's own world-space kinematics puts the joints where rtedit does."""
+    import dataclasses
+
+    from pxr import Usd, UsdGeom, UsdSkel
+    m = generate("walk", cycles=1)[:30]
+    tr = np.array(m.translations)
+    if moves == "joints":
+        tr[:, 1] += np.sin(np.arange(m.n_frames) / 5.0)[:, None] * 0.05 * height(m)
+    elif moves == "nothing":
+        tr[:] = tr[0]
+    m = dataclasses.replace(m, translations=tr)
+    path = tmp_path / f"{moves}.usdc"
+    save_usd_side_by_side([m], path, names=["Figure"])  # placed at the origin: the SkelRoot's own translation
+    back = load(path)
+    assert np.abs(positions(back) - positions(m)).max() < 1e-6 * height(m)
+    stage = Usd.Stage.Open(str(path))
+    anim = UsdSkel.Animation(stage.GetPrimAtPath("/Root/Figure/Skeleton/Animation"))
+    place = stage.GetPrimAtPath("/Root/Figure").GetAttribute("xformOp:translate")
+    assert anim.GetTranslationsAttr().GetNumTimeSamples() == (m.n_frames if moves == "joints" else 0)
+    assert (place.GetNumTimeSamples() if place else 0) == (m.n_frames if moves == "root" else 0)
+    query = UsdSkel.Cache().GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath("/Root/Figure/Skeleton")))
+    p = positions(m)
+    for f in range(m.n_frames):
+        usd = np.array(query.ComputeJointWorldTransforms(UsdGeom.XformCache(Usd.TimeCode(f))))[:, 3, :3]
+        assert np.abs(usd - p[f]).max() < 1e-6 * height(m), f"frame {f}"
+    assert validation_errors(path) == []
 
 
 def test_the_capsule_figure_has_the_renderers_sizes():
@@ -166,8 +199,9 @@ def test_component_motions_side_by_side_each_their_own_figure(tmp_path):
     stage, UsdGeom = _stage(path)
     roots = [stage.GetPrimAtPath(f"/Root/C{k}") for k in (1, 2, 3)]
     assert all(r.IsValid() and r.GetTypeName() == "SkelRoot" for r in roots)
-    x = [UsdGeom.Xformable(r).ComputeLocalToWorldTransform(0).ExtractTranslation()[0] for r in roots]
-    assert x[0] == 0 and x[1] > height(walks[0]) * 0.5 and x[2] > x[1]
+    x = [UsdGeom.Xformable(r).ComputeLocalToWorldTransform(0).ExtractTranslation()[0] - m.translations[0, 0, 0]
+         for r, m in zip(roots, walks)]  # a SkelRoot carries its figure's place and its root's path
+    assert x[0] == pytest.approx(0, abs=1e-12) and x[1] > height(walks[0]) * 0.5 and x[2] > x[1]
     assert validation_errors(path) == []
 
 

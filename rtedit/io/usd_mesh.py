@@ -89,14 +89,15 @@ def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names) ->
     mesh.CreateDisplayColorPrimvar().Set(Vt.Vec3fArray([Gf.Vec3f(0.86, 0.70, 0.62)]))
     pts, ext = mesh.CreatePointsAttr(), mesh.CreateExtentAttr()
     if shapes is None:
-        nrm = mesh.CreateNormalsAttr()
+        nrm = mesh.CreateNormalsAttr().GetPath()
         mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
         p32 = np.ascontiguousarray(points, dtype=np.float32)
         n32 = None if normals is None else np.ascontiguousarray(normals, dtype=np.float32)
+        pts_path, ext_path = pts.GetPath(), ext.GetPath()
         with time_samples(stage) as put:
             for f in range(len(p32)):
-                put(pts, f, Vt.Vec3fArray.FromNumpy(p32[f]))
-                put(ext, f, _extent(p32[f]))
+                put(pts_path, f, Vt.Vec3fArray.FromNumpy(p32[f]))
+                put(ext_path, f, _extent(p32[f]))
                 if n32 is not None:
                     put(nrm, f, Vt.Vec3fArray.FromNumpy(n32[f]))
         return
@@ -119,11 +120,11 @@ def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names) ->
     anim.CreateRotationsAttr(Vt.QuatfArray([Gf.Quatf(1, 0, 0, 0)]))
     anim.CreateScalesAttr(Vt.Vec3hArray([Gf.Vec3h(1, 1, 1)]))
     anim.CreateBlendShapesAttr(Vt.TokenArray(names))
-    w_attr = anim.CreateBlendShapeWeightsAttr()
+    w_path = anim.CreateBlendShapeWeightsAttr().GetPath()
     w32 = np.ascontiguousarray(weights, dtype=np.float32)
     with time_samples(stage) as put:
         for f in range(len(w32)):
-            put(w_attr, f, Vt.FloatArray.FromNumpy(w32[f]))
+            put(w_path, f, Vt.FloatArray.FromNumpy(w32[f]))
     UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
     binding = UsdSkel.BindingAPI.Apply(mesh.GetPrim())
     binding.CreateSkeletonRel().SetTargets([skel.GetPath()])

@@ -65,20 +65,22 @@ def define_points(stage, path: str, points: PointMotion) -> None:
     pos32 = positions.astype(np.float32)
     extent_attr = prim.CreateExtentAttr()
     colour_index = colour_var.CreateIndicesAttr() if colour_var is not None else None
-    values = {name: np.asarray(points.attributes[name]) for name in primvars}
+    values = {var.GetAttr().GetPath(): np.asarray(points.attributes[name]) for name, var in primvars.items()}
+    pts_path, ids_path, extent_path = pts_attr.GetPath(), ids_attr.GetPath(), extent_attr.GetPath()
+    colour_path = colour_index.GetPath() if colour_index is not None else None
     with time_samples(stage) as put:
         for f in range(points.n_frames):
             keep = slice(None) if whole[f] else present[f]
-            put(pts_attr, f, Vt.Vec3fArray.FromNumpy(pos32[f][keep]))
+            put(pts_path, f, Vt.Vec3fArray.FromNumpy(pos32[f][keep]))
             if f == 0 or not np.array_equal(present[f], present[f - 1]):  # else the last sample holds
-                put(ids_attr, f, Vt.Int64Array.FromNumpy(ids_all[keep]))
-            for name, var in primvars.items():
-                put(var.GetAttr(), f, Vt.FloatArray.FromNumpy(np.ascontiguousarray(values[name][f][keep])))
-            if colour_index is not None:
+                put(ids_path, f, Vt.Int64Array.FromNumpy(ids_all[keep]))
+            for attribute, value in values.items():
+                put(attribute, f, Vt.FloatArray.FromNumpy(np.ascontiguousarray(value[f][keep])))
+            if colour_path is not None:
                 entry = ramp_position(temperature[f][keep], hot=ramp[1], cold=ramp[0]) * (RAMP_SIZE - 1) + 0.5
-                put(colour_index, f, Vt.IntArray.FromNumpy(entry.astype(np.int32)))
+                put(colour_path, f, Vt.IntArray.FromNumpy(entry.astype(np.int32)))
             box = (lo[f] - half, hi[f] + half)
-            put(extent_attr, f, Vt.Vec3fArray([Gf.Vec3f(*map(float, corner)) for corner in box]))
+            put(extent_path, f, Vt.Vec3fArray([Gf.Vec3f(*map(float, corner)) for corner in box]))
     raw = prim.GetPrim()
     raw.CreateAttribute(KIND_ATTR, Sdf.ValueTypeNames.String, custom=True).Set(points.kind)
     if points.kind == "markers":

@@ -3,9 +3,13 @@
 Written: ``Skeleton`` joint paths from the hierarchy (each joint's name made
 a valid identifier, unique), rest transforms the offsets, bind transforms
 the rest pose (every rotation the identity); ``SkelAnimation`` with per-frame
-local rotations and translations of every joint, the root's translation
-included (End Sites carry the identity, as rtedit's kinematics treat them);
-``Capsules``, the figure the renderer draws (:func:`rtedit.motion.capsule_mesh.capsule_mesh`)
+local rotations of every joint (End Sites carry the identity, as rtedit's
+kinematics treat them) and their translations. When only the root's
+translation changes (BVH), the translations are written once and the root's
+path is the SkelRoot's time-sampled ``xformOp:translate`` (one vector a frame
+instead of one array: half the samples; UsdSkel's world-space kinematics and
+Blender's importer both follow it, and the figure moves as one); otherwise
+every joint's translation is sampled per frame. ``Capsules``, the figure the renderer draws (:func:`rtedit.motion.capsule_mesh.capsule_mesh`)
 as a mesh skinned rigidly to the joints. The rtedit skeleton (names, channel
 layout, End Sites) is kept on the Skeleton prim as ``rtedit:skeleton`` so a
 round trip gives it back as it was.
@@ -57,14 +61,12 @@ def define_figure(stage, path: str, motion: Motion, height: float, *, offset=(0.
     height : float
         Body height in the motion's units (sizes the capsules).
     offset : sequence of 3 float
-        Where the figure stands (a translation of the SkelRoot; the component grid's cells).
+        Where the figure stands (a translation of the SkelRoot, with the root's path; the component grid's cells).
     """
     from rtedit.io.npz_motion import skeleton_to_json
-    Gf, Sdf, _, UsdGeom, UsdSkel, Vt = pxr()
+    _, Sdf, _, _, UsdSkel, Vt = pxr()
     sk = motion.skeleton
     root = UsdSkel.Root.Define(stage, path)
-    if any(offset):
-        UsdGeom.XformCommonAPI(root).SetTranslate(Gf.Vec3d(*map(float, offset)))
     skel = UsdSkel.Skeleton.Define(stage, f"{path}/Skeleton")
     joints = Vt.TokenArray(joint_paths(sk))
     skel.CreateJointsAttr(joints)
@@ -74,17 +76,41 @@ def define_figure(stage, path: str, motion: Motion, height: float, *, offset=(0.
     skel.GetPrim().CreateAttribute(SKELETON_ATTR, Sdf.ValueTypeNames.String, custom=True).Set(skeleton_to_json(sk))
     anim = UsdSkel.Animation.Define(stage, f"{path}/Skeleton/Animation")
     anim.CreateJointsAttr(joints)
-    rotations = np.array(motion.rotations, dtype=np.float32)[..., [1, 2, 3, 0]]  # USD's quaternions: i, j, k, real
-    rotations[:, np.asarray(sk.end_sites, dtype=bool)] = (0.0, 0.0, 0.0, 1.0)
-    translations = np.asarray(motion.translations, dtype=np.float32)
-    rot_attr, tr_attr = anim.CreateRotationsAttr(), anim.CreateTranslationsAttr()
-    anim.CreateScalesAttr(Vt.Vec3hArray(sk.n_joints, Gf.Vec3h(1, 1, 1)))
-    with time_samples(stage) as put:
-        for f in range(motion.n_frames):
-            put(rot_attr, f, Vt.QuatfArray.FromNumpy(rotations[f]))
-            put(tr_attr, f, Vt.Vec3fArray.FromNumpy(translations[f]))
+    _animate(stage, root, anim, motion, np.asarray(offset, dtype=np.float64))
     UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
     _capsules(stage, f"{path}/Capsules", skel, motion, height)
+
+
+def _animate(stage, root, anim, motion: Motion, place: np.ndarray) -> None:
+    """The animation's samples: every joint's rotation per frame; every joint's translation per frame when
+    a joint below the root translates, else once, the root's path then on the SkelRoot with ``place``."""
+    Gf, _, _, UsdGeom, _, Vt = pxr()
+    sk = motion.skeleton
+    rotations = np.array(motion.rotations, dtype=np.float32)[..., [1, 2, 3, 0]]  # USD's quaternions: i, j, k, real
+    rotations[:, np.asarray(sk.end_sites, dtype=bool)] = (0.0, 0.0, 0.0, 1.0)
+    anim.CreateScalesAttr(Vt.Vec3hArray(sk.n_joints, Gf.Vec3h(1, 1, 1)))
+    samples = [(anim.CreateRotationsAttr().GetPath(), (Vt.QuatfArray.FromNumpy(r) for r in rotations))]
+    translations = anim.CreateTranslationsAttr()
+    moving = np.ptp(motion.translations, axis=0).max(axis=1, initial=0.0) > 0
+    root_alone = moving[0] and not moving[1:].any()  # BVH: a vector a frame on the SkelRoot, not an array
+    if root_alone or place.any():
+        op = UsdGeom.Xformable(root).AddTranslateOp()
+        if root_alone:
+            samples.append((op.GetAttr().GetPath(), Vt.Vec3dArray.FromNumpy(motion.translations[:, 0] + place)))
+        else:
+            op.Set(Gf.Vec3d(*map(float, place)))
+    if moving[1:].any():
+        samples.append((translations.GetPath(),
+                        (Vt.Vec3fArray.FromNumpy(t) for t in np.asarray(motion.translations, dtype=np.float32))))
+    else:
+        first = np.asarray(motion.translations[0], dtype=np.float32).copy()
+        if root_alone:
+            first[0] = 0.0
+        translations.Set(Vt.Vec3fArray.FromNumpy(first))
+    with time_samples(stage) as put:
+        for attribute, values in samples:
+            for f, value in enumerate(values):
+                put(attribute, f, value)
 
 
 def _capsules(stage, path: str, skel, motion: Motion, height: float) -> None:
@@ -93,9 +119,10 @@ def _capsules(stage, path: str, skel, motion: Motion, height: float) -> None:
     points, faces, joints = capsule_mesh(motion.skeleton, height)
     mesh = UsdGeom.Mesh.Define(stage, path)
     mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(points.astype(np.float32)))
-    tri = faces[:, 2] == faces[:, 3]
-    counts = np.where(tri, 3, 4)
-    indices = np.concatenate([f[:c] for f, c in zip(faces, counts)])
+    corners = np.ones(faces.shape, dtype=bool)
+    corners[:, 3] = faces[:, 2] != faces[:, 3]  # a triangle repeats its last index
+    counts = corners.sum(axis=1)
+    indices = faces[corners]
     mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(counts.astype(np.int32)))
     mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(indices.astype(np.int32)))
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)

@@ -105,13 +105,13 @@ def write_stage(path, fill, *, fps: float, n_frames: int, meters_per_unit: float
 
 @contextlib.contextmanager
 def time_samples(stage):
-    """``set(attribute, frame, value)`` for authoring many time samples: straight into the root layer
+    """``put(path, frame, value)`` for authoring many time samples: straight into the root layer
     with change processing held until the block ends (three times faster than ``attribute.Set``).
-    The attributes must exist (``Create...Attr``) and the values be of their types."""
+    ``path`` is an existing attribute's (``Create...Attr().GetPath()``, taken once: asking a
+    ``Usd.Attribute`` for it per sample costs as much as the sample), the values of its type."""
     _, Sdf, _, _, _, _ = pxr()
-    layer = stage.GetRootLayer()
     with Sdf.ChangeBlock():
-        yield lambda attribute, frame, value: layer.SetTimeSample(attribute.GetPath(), float(frame), value)
+        yield stage.GetRootLayer().SetTimeSample
 
 
 @contextlib.contextmanager

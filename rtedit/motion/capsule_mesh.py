@@ -164,7 +164,9 @@ def capsule_mesh(skeleton, height: float, *, segments: int = 12) -> tuple[np.nda
 
     Each drawn joint (:func:`skeleton_topology`) is a sphere, each bone a
     tapered tube from the parent's sphere to the child's; a tube is bound to
-    its parent joint, a sphere to its joint, with weight one.
+    its parent joint, a sphere to its joint, with weight one. The spheres
+    come first, in the order of the joints, then the tubes, in the order of
+    their child joints.
 
     Parameters
     ----------
@@ -183,34 +185,41 @@ def capsule_mesh(skeleton, height: float, *, segments: int = 12) -> tuple[np.nda
     rest = rest_points(skeleton)
     joints, parents, _, head = skeleton_topology(skeleton)
     ball, ball_faces = sphere(segments=segments)
-    a = np.linspace(0, 2 * np.pi, segments, endpoint=False)
-    circle = np.stack([np.cos(a), np.zeros_like(a), np.sin(a)], -1)
+    radii = np.full(len(joints), JOINT_RADIUS * height)
+    if head is not None:
+        radii[head] = HEAD_RADIUS * height
+    balls = rest[joints][:, None] + radii[:, None, None] * ball  # (n_drawn, n_ball, 3)
+    child = np.flatnonzero(parents >= 0)
+    bone_parents = joints[parents[child]]
+    tubes = _tubes(rest[bone_parents], rest[joints[child]], segments, BONE_RADII[0] * height, BONE_RADII[1] * height)
     tube_faces = np.array([(segments + s, segments + (s + 1) % segments, (s + 1) % segments, s)
                            for s in range(segments)])
-    points, faces, bound = [], [], []
-
-    def add(p, f, joint):
-        faces.append(f + sum(len(q) for q in points))
-        points.append(p)
-        bound.append(np.full(len(p), joint))
-
-    for k, j in enumerate(joints):
-        r = (HEAD_RADIUS if k == head else JOINT_RADIUS) * height
-        add(rest[j] + r * ball, ball_faces, j)
-        if parents[k] >= 0:
-            p = joints[parents[k]]
-            add(_tube(rest[p], rest[j], circle, BONE_RADII[0] * height, BONE_RADII[1] * height), tube_faces, p)
-    return np.concatenate(points), np.concatenate(faces), np.concatenate(bound)
+    starts = len(joints) * len(ball) + 2 * segments * np.arange(len(child))
+    faces = np.concatenate([(ball_faces + len(ball) * np.arange(len(joints))[:, None, None]).reshape(-1, 4),
+                            (tube_faces + starts[:, None, None]).reshape(-1, 4)])
+    bound = np.concatenate([np.repeat(joints, len(ball)), np.repeat(bone_parents, 2 * segments)])
+    return np.concatenate([balls.reshape(-1, 3), tubes.reshape(-1, 3)]), faces, bound
 
 
-def _tube(a: np.ndarray, b: np.ndarray, circle: np.ndarray, ra: float, rb: float) -> np.ndarray:
-    """Two rings around the segment a-b (radius ``ra`` at a, ``rb`` at b), shape (2 * segments, 3)."""
+def _tubes(a: np.ndarray, b: np.ndarray, segments: int, ra: float, rb: float) -> np.ndarray:
+    """Two rings of ``segments`` points around each segment a-b (radius ``ra`` at a, ``rb`` at b).
+
+    Parameters
+    ----------
+    a, b : ndarray of shape (n_bones, 3)
+
+    Returns
+    -------
+    ndarray of shape (n_bones, 2 * segments, 3)
+    """
     axis = b - a
-    length = np.linalg.norm(axis)
-    y = axis / length if length > 0 else np.array([0.0, 1.0, 0.0])
-    helper = np.array([1.0, 0.0, 0.0]) if abs(y[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    length = np.linalg.norm(axis, axis=1, keepdims=True)
+    y = np.where(length > 0, axis / np.where(length > 0, length, 1.0), (0.0, 1.0, 0.0))
+    helper = np.where(np.abs(y[:, :1]) < 0.9, (1.0, 0.0, 0.0), (0.0, 0.0, 1.0))
     x = np.cross(y, helper)
-    x /= np.linalg.norm(x)
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
     z = np.cross(x, y)
-    ring = circle[:, :1] * x + circle[:, 2:] * z
-    return np.concatenate([a + ra * ring, b + rb * ring])
+    angle = np.linspace(0, 2 * np.pi, segments, endpoint=False)
+    ring = np.cos(angle)[:, None, None] * x + np.sin(angle)[:, None, None] * z  # (segments, n_bones, 3)
+    ring = ring.transpose(1, 0, 2)
+    return np.concatenate([a[:, None] + ra * ring, b[:, None] + rb * ring], axis=1)
