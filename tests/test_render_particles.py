@@ -190,6 +190,8 @@ def test_large_clouds_splatted_by_a_compute_pass_look_as_the_point_sprites_do(gl
     monkeypatch.setattr(particle_layer, "SPLAT_ABOVE", 0)
     assert track.layer.splatted
     splat = _image(gl, views, 40, cloud.fps, size).astype(float)
+    again = _image(gl, views, 40, cloud.fps, size).astype(float)
+    assert np.abs(again - splat).max() <= 1  # the sums start from zero every frame
     background = np.array(BACKGROUND) * 255
     # Light added, in blocks of 6 x 6 pixels (a splat is 2 x 2 pixels, a point sprite at least 2.26 across).
     added_p, added_s = ((img - background).clip(0).reshape(45, 6, 80, 6, 3).sum(axis=(1, 3)) for img in

@@ -135,10 +135,8 @@ class ParticleLayer:
             return
         size = (int(viewport[2]), int(viewport[3]))
         images = renderer._gpu.get(self, "splat", lambda: _sum_images(renderer.ctx, size), version=size)
-        empty = renderer._gpu.get(renderer, "particle splat empty", lambda: (renderer.ctx.buffer(
-            reserve=4 * size[0] * size[1]),), version=size)[0]
+        renderer.ctx.memory_barrier()  # the last composite's zeroing done
         for unit, image in enumerate(images):
-            image.write(empty)  # an upload clears faster than a compute pass here
             image.bind_to_image(unit, read=True, write=True)
         prog = renderer.shaders.compute("particle_splat.comp", defines=DEFINES)
         self._look(renderer, prog, camera, viewport)
@@ -156,9 +154,8 @@ class ParticleLayer:
         if self.splatted:
             images = renderer._gpu.get(self, "splat", lambda: (), version=(int(viewport[2]), int(viewport[3])))
             prog = renderer.shaders.program("fullscreen.vert", "particle_splat.frag", defines=DEFINES)
-            for unit, (image, name) in enumerate(zip(images, ("light_rg", "light_ba"))):
-                image.use(unit)
-                prog[name].value = unit
+            for unit, image in enumerate(images):
+                image.bind_to_image(unit, read=True, write=True)
             prog["viewport_origin"].value = (int(viewport[0]), int(viewport[1]))
             renderer._shared_vao("particle splat", prog).render(vertices=3)
         else:
@@ -194,11 +191,10 @@ class ParticleLayer:
 
 
 def _sum_images(ctx, size) -> tuple:
-    """The splat's two sum images (red | green << 16, blue | opacity << 16 a pixel)."""
-    images = tuple(ctx.texture(size, 1, dtype="u4") for _ in range(2))
-    for image in images:
-        image.filter = (ctx.NEAREST, ctx.NEAREST)
-    return images
+    """The splat's two sum images (red | green << 16, blue | opacity << 16 a pixel), zero: the composite
+    sets back to zero what it reads."""
+    zero = np.zeros(size[0] * size[1], dtype=np.uint32).tobytes()
+    return tuple(ctx.texture(size, 1, zero, dtype="u4") for _ in range(2))
 
 
 def _ramp_texture(ctx):
