@@ -219,11 +219,26 @@ def test_units_are_guessed_from_the_body_and_set_by_the_caller(mocap, tmp_path):
     assert load(tmp_path / "m.usda").units == "in"  # the stage holds metres per unit: 0.0254
 
 
+NO_PXR = """
+import importlib.abc, sys
+class NoPxr(importlib.abc.MetaPathFinder):  # as if usd-core were not installed
+    def find_spec(self, name, path=None, target=None):
+        if name == "pxr" or name.startswith("pxr."):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, NoPxr())
+import rtedit.cli.face_commands as commands
+read = commands.load
+def reading(*args, **kwargs):  # the commands' first work: reading the inputs (then fitting, editing...)
+    print("reading the inputs", flush=True)
+    return read(*args, **kwargs)
+commands.load = reading
+"""
+
+
 def _cli(*args, block_pxr=False):
-    pre = "import sys; sys.modules['pxr'] = None; " if block_pxr else ""
-    code = pre + "from rtedit.cli import main; sys.exit(main(sys.argv[1:]))"
-    return subprocess.run([sys.executable, "-c", "import sys; " + code, *args], capture_output=True, text=True,
-                          timeout=60, check=False)
+    code = (NO_PXR if block_pxr else "import sys\n") + "from rtedit.cli import main\nsys.exit(main(sys.argv[1:]))"
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=60,
+                          check=False)
 
 
 def test_info_prints_the_units_and_units_sets_them(mocap):
@@ -237,12 +252,20 @@ def test_info_prints_the_units_and_units_sets_them(mocap):
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown unit 'furlongs'" in r.stderr
 
 
-def test_without_usd_core_one_line_says_what_to_install(mocap, tmp_path):
-    out = tmp_path / "walk.usd"
-    r = _cli("edit", str(clip_path(mocap, "cmu/09_01.bvh")), "-o", str(out), block_pxr=True)
+@pytest.mark.parametrize("command", ["edit", "decompose"])
+def test_without_usd_core_a_usd_output_is_refused_before_any_work(mocap, tmp_path, command):
+    walk, run = (str(clip_path(mocap, f"cmu/{name}.bvh")) for name in ("09_01", "35_01"))
+    args = ["edit", walk, "--scale", "1:1.5"] if command == "edit" else ["decompose", walk, run, "-k", "6"]
+    out = tmp_path / "out.usd"
+    r = _cli(*args, "-o", str(out), block_pxr=True)
+    assert "reading the inputs" not in r.stdout, "refused only after the work: " + r.stderr
     assert r.returncode != 0 and r.stderr.count("\n") == 1, r.stderr
     assert f'{out}: USD files need usd-core: pip install -e ".[usd]"' in r.stderr and "Traceback" not in r.stderr
-    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+    if command == "edit":  # without usd-core, other outputs are written (and the work is seen to start)
+        r = _cli(*args, "-o", str(tmp_path / "out.bvh"), block_pxr=True)
+        assert r.returncode == 0 and "reading the inputs" in r.stdout, r.stderr
+        assert [p.name for p in tmp_path.iterdir()] == ["out.bvh"]
 
 
 BAD_USD = {

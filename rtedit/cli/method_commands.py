@@ -133,6 +133,8 @@ def run_decompose(args) -> int:
         raise RteditError("--components writes the component motions to the output: give -o SCENE.usd")
     if args.output:
         usd_scene.check_components_output(args)
+        from rtedit.io.safe_write import check_output
+        check_output(args.output, force=args.force, inputs=tuple(args.files))  # before the fit
     model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
     if args.output and Path(args.output).suffix.lower() in USD:
         usd_scene.save_model(model, args.output, components=args.components, force=args.force,

@@ -9,11 +9,16 @@ from pathlib import Path
 from typing import Callable
 
 from rtedit.errors import OutputPathError
+from rtedit.io.usd_stage import SUFFIXES as USD_SUFFIXES
+from rtedit.io.usd_stage import pxr
 
 
 def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple = ()) -> Path:
-    """Resolve ``path`` and refuse it if it is an input or exists (without ``force``)."""
+    """Resolve ``path`` and refuse it if it is an input or exists (without ``force``), or if it is a USD
+    file and usd-core is not installed."""
     out = Path(path).expanduser().resolve()
+    if out.suffix.lower() in USD_SUFFIXES:
+        pxr(path)
     for inp in inputs:
         if out == Path(inp).expanduser().resolve():
             raise OutputPathError(f"{path}: output would replace the input file; choose another name")

@@ -92,7 +92,6 @@ def write_stage(path, fill, *, fps: float, n_frames: int, meters_per_unit: float
     suffix = Path(path).suffix.lower()
     if suffix not in SUFFIXES:
         raise OutputPathError(f"{path}: a USD file ends in {', '.join(SUFFIXES)}")
-    pxr(path)
 
     def write(tmp: str):
         os.remove(tmp)  # USD makes the layer itself
