@@ -26,7 +26,7 @@ import dataclasses
 import numpy as np
 
 from rtedit.errors import FileFormatError
-from rtedit.io.usd_stage import pxr, stage_meters, stage_rate, time_samples, to_rtedit, transformed, units_from_meters
+from rtedit.io.usd_stage import pxr, stage_meters, stage_rate, time_samples, to_rtedit, units_from_meters
 from rtedit.motion.capsule_mesh import capsule_mesh
 from rtedit.motion.motion import Motion
 from rtedit.motion.roles import rest_points
@@ -191,23 +191,22 @@ def read_skeleton(stage, path: str) -> Motion | None:
 
 
 def _placed(stage, skel_prim, times, rot: np.ndarray, tr: np.ndarray, skeleton: Skeleton) -> Skeleton:
-    """Put the skeleton prim's own transform (another tool's scale, axes, placement) into the joints:
-    rotations and translations in place (the root rotated and moved, lengths scaled); the skeleton
-    with its offsets scaled by the first frame's scale is returned. Frames are then in rtedit's Y-up world."""
+    """Put the skeleton prim's own transform (another tool's scale, axes, placement; rtedit's root path on
+    the SkelRoot) into the joints: rotations and translations in place (the root rotated and moved, lengths
+    scaled); the skeleton with its offsets scaled by the first frame's scale is returned. Frames are then
+    in rtedit's Y-up world."""
     from rtedit.motion.quaternion import from_matrix, mul
-    scales = []
-    for f, t in enumerate(times):
-        m = to_rtedit(stage, skel_prim, t)
-        scale = float(np.cbrt(np.linalg.det(m[:3, :3])))
-        scales.append(scale)
-        if np.allclose(m, np.eye(4)):
-            continue
-        tr[f, 1:] *= scale
-        tr[f, 0] = transformed(tr[f, 0], m)
-        rot[f, 0] = mul(from_matrix(m[:3, :3] / scale), rot[f, 0])
-    if abs(scales[0] - 1.0) < 1e-12:
+    m = np.stack([to_rtedit(stage, skel_prim, t) for t in times])  # (n_frames, 4, 4)
+    scale = np.cbrt(np.linalg.det(m[:, :3, :3]))
+    moved = ~np.isclose(m, np.eye(4)).all(axis=(1, 2))
+    if moved.any():
+        m, s = m[moved], scale[moved, None, None]
+        tr[moved, 1:] *= s
+        tr[moved, 0] = np.einsum("fij,fj->fi", m[:, :3, :3], tr[moved, 0]) + m[:, :3, 3]
+        rot[moved, 0] = mul(from_matrix(m[:, :3, :3] / s), rot[moved, 0])
+    if abs(scale[0] - 1.0) < 1e-12:
         return skeleton
-    return dataclasses.replace(skeleton, offsets=skeleton.offsets * scales[0])
+    return dataclasses.replace(skeleton, offsets=skeleton.offsets * scale[0])
 
 
 def _anim_times(anim, stage) -> list:
