@@ -35,7 +35,7 @@ from rtedit.edit.face_emotion import transfer_emotion
 from rtedit.edit.particles import transfer_particles
 from rtedit.edit.transfer import TransferResult, stylise
 from rtedit.errors import MotionError, RteditError
-from rtedit.face.regions import with_face_regions
+from rtedit.face.regions import with_face_regions, with_stable
 from rtedit.io import load
 from rtedit.motion import roles
 from rtedit.motion.loops import tile
@@ -123,6 +123,19 @@ def _with_regions(data):
     return with_face_regions(data) if isinstance(data, PointMotion) else data
 
 
+def _with_stable_markers(takes: list, stable: tuple, names: tuple | None) -> list:
+    """The takes with the settings' stable markers as their ``stable`` region (as they are with none)."""
+    if not stable:
+        return takes
+    out = []
+    for i, take in enumerate(takes):
+        try:
+            out.append(with_stable(take, "auto" if stable == ("auto",) else list(stable)))
+        except RteditError as e:
+            raise RteditError(f"{names[i] if names else f'take {i + 1}'}: --stable-markers: {e}") from None
+    return out
+
+
 def _marker_takes(data: list) -> bool:
     return bool(data) and all(isinstance(d, PointMotion) and d.kind == "markers" for d in data)
 
@@ -151,7 +164,10 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
     if dec.attributes and not (data and all(is_particles(d) for d in data)):
         raise RteditError(f"--attributes {','.join(dec.attributes)} is for particles: the inputs are not all "
                           "particle motions")
+    if prep.stable_markers and not _marker_takes(data):
+        raise RteditError("--stable-markers is for marker takes (faces); the inputs are not all markers")
     if _marker_takes(data):
+        data = _with_stable_markers(data, prep.stable_markers, names)
         if settings.transfer is not None and settings.transfer.learned:
             raise RteditError("a style learned from a neutral (--style-neutral, --style-model) is for skeletons; "
                               "for faces join the base and the emotion's take (rtedit transfer BASE EMOTION)")

@@ -431,10 +431,27 @@ def test_cli_own_markers_with_stable_markers(demo, tmp_path, capsys, takes):
     print(f"own markers, blink found with |corr| {found}")
     assert found["as is"] < 0.5 and found["auto"] >= 0.9 and found["named"] >= 0.9
     err = _one_line(capsys, ["decompose", *paths, "--stable-markers", "M100,NOPE"])
-    assert "no marker named 'NOPE'" in err
-    err = _one_line(capsys, ["transfer", *paths, "--stable-markers", "auto", "--project", str(tmp_path / "p.json"),
-                             "-o", str(tmp_path / "x.c3d")])
-    assert "not kept in a project" in err
+    assert "a.c3d: --stable-markers: no marker named 'NOPE'" in err
+
+
+def test_stable_markers_are_kept_in_a_project(demo, tmp_path, capsys):
+    """A project made with --stable-markers replays with them: apply gives the transfer's result again."""
+    from rtedit.edit.project import load_project
+    paths = []
+    for name, emotion in (("a.c3d", "neutral"), ("b.c3d", "sad")):
+        t = load(demo / f"{emotion}.c3d")
+        save(replace(t, names=tuple(f"M{i:03d}" for i in range(t.n_points)), regions={}), tmp_path / name)
+        paths.append(str(tmp_path / name))
+    names = load(demo / "neutral.c3d").names
+    jaw = f"M{names.index('Chin_C'):03d}:M{names.index('NoseBone_C'):03d}"  # the own names say nothing of a jaw
+    project, out = tmp_path / "p.json", tmp_path / "x.npz"
+    assert main(["transfer", *paths, "-k", str(K), "--align-dof", jaw, "--stable-markers", "auto",
+                 "--project", str(project), "-o", str(out)]) == 0
+    assert load_project(project).settings.prepare.stable_markers == ("auto",)
+    assert main(["apply", str(project), "-o", str(tmp_path / "again.npz")]) == 0
+    np.testing.assert_allclose(load(tmp_path / "again.npz").positions, load(out).positions, atol=1e-9)
+    assert main(["transfer", *paths, "-k", str(K), "--align-dof", jaw, "-o", str(tmp_path / "plain.npz")]) == 0
+    assert np.abs(load(tmp_path / "plain.npz").positions - load(out).positions).max() > 1e-3  # it made a difference
 
 
 def test_cli_bad_marker_files_are_one_line(demo, capsys, tmp_path):

@@ -96,9 +96,10 @@ def _leaves(kind, prefix=""):
 def test_every_setting_is_listed():
     """A new setting must be added to CHANGES (or NOT_IN_THE_ARRAY) to be tested here."""
     # Tested elsewhere: a neutral clip or a style file takes other inputs (tests/test_style_model.py);
-    # attributes are the particles' (tests/test_particle_method.py).
+    # attributes are the particles' (tests/test_particle_method.py); stable markers are for marker takes
+    # (tests/test_face_method.py).
     elsewhere = {"prepare.resample", "prepare.loops", "output_clip", "transfer.band", "transfer.neutral",
-                 "transfer.style_model", "decomposition.attributes"}
+                 "transfer.style_model", "decomposition.attributes", "prepare.stable_markers"}
     listed = set(CHANGES) | NOT_IN_THE_ARRAY | elsewhere
     assert set(_leaves(Settings)) - listed == set()
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from rtedit.cli import numbers, usd_scene
 from rtedit.cli.output import print_json
+from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
 from rtedit.io import USD
 
@@ -102,25 +103,20 @@ def markers(data) -> bool:
 
 
 def load(args, paths) -> list:
-    """The inputs through the pipeline's loader, with ``--stable-markers`` applied to marker takes."""
+    """The inputs through the pipeline's loader (``--stable-markers`` is a setting: the pipeline applies it)."""
     from rtedit.pipeline import load_inputs
-    data = load_inputs(list(paths))
-    stable = getattr(args, "stable_markers", None)
-    if stable is None:
-        return data
-    if not markers(data):
-        raise RteditError("--stable-markers is for marker takes (faces); the inputs are not all markers")
-    if getattr(args, "project", None):
-        raise RteditError("--stable-markers is not kept in a project: give the markers a 'stable' region in an NPZ "
-                          "marker file instead, or leave out --project")
-    from rtedit.face.regions import with_stable
-    out = []
-    for path, d in zip(paths, data):
-        try:
-            out.append(with_stable(d, stable))
-        except RteditError as e:
-            raise RteditError(f"{Path(path).name}: --stable-markers: {e}") from None
-    return out
+    return load_inputs(list(paths))
+
+
+def stable_names(args) -> tuple:
+    """``--stable-markers`` as :attr:`Preparation.stable_markers`: names, ``("auto",)``, or ``()`` when not given."""
+    text = getattr(args, "stable_markers", None)
+    if text is None:
+        return ()
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise UsageError("--stable-markers: give auto or marker names separated by commas")
+    return names
 
 
 def projectable(data):

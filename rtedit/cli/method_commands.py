@@ -73,7 +73,8 @@ def settings_from_args(args, *, ranges=(), transfer=None):
     settings = Settings(
         prepare=Preparation(facing=args.facing, drop_rest_pose=not args.keep_rest_pose,
                             retarget=not args.no_retarget, frames=tuple(ranges),
-                            loops=(args.loop,) if args.loop > 1 else ()),
+                            loops=(args.loop,) if args.loop > 1 else (),
+                            stable_markers=face_commands.stable_names(args)),
         decomposition=Decomposition(args.k if args.variance is None else None, args.variance or 0.95,
                                     args.representation, args.seed, tuple(getattr(args, "attributes", ()))),
         transfer=transfer, post=post, pure=getattr(args, "pure", False),

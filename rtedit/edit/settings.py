@@ -57,6 +57,11 @@ class Preparation:
     loops : tuple of int
         Cycles to tile each input to (a looped clip, :func:`rtedit.motion.loops.tile`);
         missing entries are 1 (the clip as it is).
+    stable_markers : tuple of str
+        Marker takes: the markers that move only with the head, whose rigid
+        motion is taken off before they are joined (``--stable-markers``):
+        marker names, or ``("auto",)`` for the least-moving markers; empty
+        keeps each take's own stable region (rtedit's face layout has one).
     """
 
     facing: str = "auto"
@@ -65,6 +70,7 @@ class Preparation:
     retarget: bool = True
     frames: tuple = ()
     loops: tuple = ()
+    stable_markers: tuple = ()
 
     def frames_for(self, n_inputs: int) -> list:
         """One range or ``None`` per input."""
@@ -189,7 +195,8 @@ class Settings:
         parts["prepare"] = replace(prep, frames=tuple(
             _range(r, ("prepare", "frames", i), optional=True)
             for i, r in enumerate(_list(prep.frames, ("prepare", "frames")))),
-            loops=tuple(_list(prep.loops, ("prepare", "loops"))))
+            loops=tuple(_list(prep.loops, ("prepare", "loops"))),
+            stable_markers=tuple(_list(prep.stable_markers, ("prepare", "stable_markers"))))
         attributes = _list(parts["decomposition"].attributes, ("decomposition", "attributes"))
         parts["decomposition"] = replace(parts["decomposition"], attributes=tuple(attributes))
         loop = parts["playback"].loop
@@ -223,6 +230,10 @@ class Settings:
             if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= MAX_LOOPS):
                 raise SettingsError(f"prepare.loops[{i}] must be a whole number of cycles from 1 to {MAX_LOOPS}, "
                                     f"not {n!r}", ("prepare", "loops", i))
+        for i, name in enumerate(prep.stable_markers):
+            if not (isinstance(name, str) and name.strip()) or (name == "auto" and len(prep.stable_markers) > 1):
+                raise SettingsError(f"prepare.stable_markers[{i}] must be a marker's name (or the list just "
+                                    f"[\"auto\"]), not {_shown(name)}", ("prepare", "stable_markers", i))
         if prep.facing not in FACINGS:
             raise SettingsError(f"prepare.facing must be one of {', '.join(FACINGS)}, not {prep.facing!r}",
                                 ("prepare", "facing"))
