@@ -92,16 +92,30 @@ def _model_look(model, rows: tuple) -> tuple:
 
 
 class ParticleModelTrack(ModelTrack):
-    """A model of particles through the GPU path, as sprites (see :class:`~rtedit.render.tracks.ModelTrack`)."""
+    """A model of particles through the GPU path, as sprites (see :class:`~rtedit.render.tracks.ModelTrack`).
+
+    ``every`` (a keyword): draw every so many-th particle only, each sprite ``sqrt(every)`` times wider
+    (thumbnails: the plume keeps its look at a fraction of the cost).
+    """
 
     _trails_key = None
 
+    def __init__(self, ctx, model, *, every: int = 1, **kwargs):
+        self.every = max(1, int(every))
+        super().__init__(ctx, model, **kwargs)
+
+    def _kept_points(self) -> slice:
+        return slice(None, None, self.every)
+
     def _point_layer(self, ctx, mean, mixing, samples, point_size, label):
+        kept = self._kept_points()
         basis, (cold, hot), life, size, residual = _model_look(self.model, self.rows)
         # With the positions' residual, the temperature's: the view is the data.
-        self.temperature_residual = residual if self.residual is not None else None
-        recon = ParticleReconstruction(ctx, mean, mixing, basis, per_frame=self.residual is not None)
-        return ParticleLayer(recon, size if point_size is None else point_size, cold, hot, life, label=label)
+        self.temperature_residual = residual[:, kept] if self.residual is not None and residual is not None \
+            else None
+        recon = ParticleReconstruction(ctx, mean, mixing, basis[kept], per_frame=self.residual is not None)
+        size = size * np.sqrt(self.every) if point_size is None else point_size
+        return ParticleLayer(recon, size, cold, hot, None if life is None else life[kept], label=label)
 
     def positions_of(self, t: float, every: int) -> np.ndarray:
         """World positions of every ``every``-th particle at frame ``t`` (for framing), shape (m, 3)."""
@@ -123,8 +137,8 @@ class ParticleModelTrack(ModelTrack):
         if self.layer.trails is not None and key == self._trails_key:
             return
         if self.layer.trails is None:
-            ref, rows = self.model.data_.reference, slice(*self.rows)
-            positions, alive = ref.positions[rows], None if ref.alive is None else ref.alive[rows]
+            ref, rows, kept = self.model.data_.reference, slice(*self.rows), self._kept_points()
+            positions, alive = ref.positions[rows, kept], None if ref.alive is None else ref.alive[rows, kept]
             followed, tops = followed_particles(positions, alive), top_sets(positions, alive)
             mean, mixing = self._flat
             mean, mixing = mean.reshape(-1, 3), mixing.reshape(-1, 3, self.k)

@@ -217,6 +217,12 @@ class ModelTrack(Track):
                 mixing = np.concatenate([mixing, np.zeros((1, 3, self.k))])
                 residual = np.concatenate([residual, (positions(ref)[rows, root] - path)[:, None]], axis=1)
             self._flat = (mean.reshape(-1), mixing.reshape(-1, self.k))
+        else:
+            kept = self._kept_points()
+            mean, mixing = mean[kept], mixing[kept]
+            residual = None if residual is None else residual[:, kept]
+            self._flat = (mean.reshape(-1), mixing.reshape(-1, self.k))
+            self._n_body = mean.shape[0]
         self.residual = residual
         # The centroid is linear in the coefficients too: O(k) per frame for a following camera.
         body = slice(0, self._n_body)
@@ -230,8 +236,8 @@ class ModelTrack(Track):
                                        ground_root=None if root is None else self._n_body)
         else:
             self.root = np.zeros((self.n_frames, 3))
-            self.layer = self._point_layer(ctx, mean, mixing, fd.x[:, cols].reshape(fd.n_frames, n_points, 3),
-                                           point_size, label)
+            samples = fd.x[:, cols].reshape(fd.n_frames, n_points, 3)[:, kept]
+            self.layer = self._point_layer(ctx, mean, mixing, samples, point_size, label)
         self._turn = None
         if turn is not None:
             angles = np.unwrap(np.asarray(turn[0], dtype=np.float64).reshape(-1))  # frames interpolate
@@ -241,6 +247,10 @@ class ModelTrack(Track):
             self._turn = (angles[:, None], pivot)
         self.place((0.0, 0.0, 0.0))
         self.set_frame(0)
+
+    def _kept_points(self) -> slice:
+        """The points of a point-data model drawn: all (particle thumbnails override it)."""
+        return slice(None)
 
     def _point_layer(self, ctx, mean, mixing, samples, point_size, label):
         """The layer of a point-data model (markers): a point cloud (particles override it)."""

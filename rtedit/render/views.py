@@ -12,6 +12,7 @@ from rtedit.render.particle_tracks import ParticleModelTrack, ParticlePointsTrac
 from rtedit.render.tracks import ModelTrack, MotionTrack, PointsTrack
 
 COLOURS = [PALETTE["base"], PALETTE["style"], PALETTE["result"], PALETTE["interpolated"]]
+GRID_PARTICLES = 8000  # particles a cell of the component grid draws at most (thumbnails)
 
 
 def track_for(ctx, data, *, label: str = "", color=None, up: str = "y"):
@@ -57,14 +58,19 @@ def component_grid(ctx, model, size: tuple[int, int], *, camera: dict | None = N
 
     ``groups`` (:class:`~rtedit.edit.operations.Groups`, after merges) shows
     merged components as one cell, the motion of their sum (Eq. 8). All cells
-    share one camera framing, so the components compare at a glance.
+    share one camera framing, so the components compare at a glance; a
+    particle model's are framed each on its own and draw at most
+    :data:`GRID_PARTICLES` of its particles, with wider sprites.
     """
     members = groups.components if groups is not None else [[i] for i in range(model.n_components_)]
     cells = grid_viewports(len(members) + 1, size)
-    tracks = [model_track(ctx, model, components=m, up=up, sources=sources, weights=weights, offsets=offsets)
-              for m in members]
+    thumbnails = {}
+    if is_particle_model(model):
+        thumbnails = {"every": max(1, model.data_.reference.n_points // GRID_PARTICLES)}
+    tracks = [model_track(ctx, model, components=m, up=up, sources=sources, weights=weights, offsets=offsets,
+                          **thumbnails) for m in members]
     tracks.append(model_track(ctx, model, up=up, sources=sources, weights=weights, offsets=offsets,
-                              color=PALETTE["result"]))
+                              color=PALETTE["result"], **thumbnails))
     titles = component_titles(model, members)
     if is_particle_model(model):  # a component's particles can go far from the plume: each cell framed on its own
         cams = [particle_camera(tr, cells[0][2:], camera) for tr in tracks]
