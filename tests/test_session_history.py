@@ -42,3 +42,29 @@ def test_open_redecompose_and_swap_are_undone(tmp_path, monkeypatch):
     assert s.processed_is_current
     assert s.redo() and s.names == ["run"]
     s.close()
+
+
+def test_the_processed_result_of_a_face_or_particle_transfer_is_the_transfer(tmp_path, monkeypatch):
+    """The session's processed result (what Export writes) equals the pipeline's transfer for marker takes and
+    joined explosions as for skeletons (it dropped the transfer for models whose joined data are not clips)."""
+    import numpy as np
+
+    from rtedit import pipeline
+    from rtedit.edit.settings import Settings
+    from rtedit.edit.transfer import TransferSpec
+    from rtedit.synth.explosion import explosion
+    from rtedit.synth.face import face_take
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
+    pairs = {"faces": [face_take(e, duration=2.0).markers for e in ("neutral", "sad")],
+             "particles": [explosion(800, frames=40, buoyancy=b) for b in (120.0, 220.0)]}
+    for kind, inputs in pairs.items():
+        s = Session(autosave=False)
+        s.open_motions(inputs, ["a", "b"])
+        s.wait()
+        s.apply(s.state.with_settings(transfer=TransferSpec()), record_undo=False)
+        s.refresh()
+        s.wait()
+        expected = pipeline.produce(s.results.model, [], s.state.settings, inputs).result
+        assert np.abs(expected.positions - inputs[0].positions).max() > 1e-3, kind  # the transfer moves A
+        np.testing.assert_allclose(s.results.processed.positions, expected.positions, atol=1e-9, err_msg=kind)
+        s.close()

@@ -446,7 +446,7 @@ class Session:
             return
         state = self.state
         settings = state.settings
-        if settings.transfer is not None and len(model.data_.clips) < 2:
+        if settings.transfer is not None and len(model.data_.frame_ranges) < 2:
             settings = replace(settings, transfer=None)
 
         def work():

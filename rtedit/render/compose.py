@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from rtedit.motion.capsule_mesh import HEAD_RADIUS
 from rtedit.render.camera import PRESETS, Camera, fit
 from rtedit.render.renderer import Renderer, Scene
 from rtedit.render.target import Target
@@ -368,7 +369,7 @@ def screen_box(track, camera: Camera, width: int, height: int) -> tuple[float, f
     p = track.positions_at(track.current)
     px = camera.project(p, width, height)
     layer = track.layer
-    radius = 0.062 * layer.height if hasattr(layer, "height") else getattr(layer, "size", 0.0)
+    radius = HEAD_RADIUS * layer.height if hasattr(layer, "height") else getattr(layer, "size", 0.0)
     forward = np.asarray(camera.target, dtype=np.float64) - camera.position
     depth = max(float(((p - camera.position) @ (forward / np.linalg.norm(forward))).min()), 1e-9)
     grow = radius * height / (2 * np.tan(np.radians(camera.fov) / 2) * depth)
