@@ -112,10 +112,13 @@ def temperature_range(temperature, alive=None) -> tuple:
     tuple of float
         ``(cold, hot)`` with ``hot > cold``.
     """
-    t = np.asarray(temperature, dtype=np.float64)
-    if alive is not None:
-        t = t[np.asarray(alive, dtype=bool)]
-    t = t[np.isfinite(t)]
+    t = np.asarray(temperature)
+    if t.dtype.kind != "f":
+        t = t.astype(np.float64)  # float32 stays float32: a cache's percentile in half the time
+    alive = None if alive is None else np.asarray(alive, dtype=bool)
+    t = t.ravel() if alive is None or alive.all() else t[alive]
+    if not np.isfinite(t).all():
+        t = t[np.isfinite(t)]
     if t.size == 0:
         return 0.0, 1.0
     cold = float(t.min())
