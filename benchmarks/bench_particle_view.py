@@ -15,8 +15,9 @@ point cloud: round height-coloured points, splatted by a compute shader
 above 20,000 points) on the same model, camera and frames. Antialiasing:
 the editor's default on a software rasteriser (``auto``: none) and
 ``rtedit render``'s (4x MSAA). Wall time per frame including ctx.finish(),
-the best round's mean (the 2-core machine is shared: the load average is
-printed). Targets: 100,000 particles at 50 fps or more, 1,000,000 at 10.
+and this process's CPU time (llvmpipe's threads included: steadier than the
+wall time when the 2-core machine is shared), the best round's mean, the
+two scenes taking turns round by round; the load average is printed. Targets: 100,000 particles at 50 fps or more, 1,000,000 at 10.
 
 With ``--editor``: the explosion demo (``rtedit demo explosion``'s session,
 50,000 particles) playing in the editor under Xvfb at 1280x720: the original
@@ -41,29 +42,32 @@ TARGETS = {100_000: 50.0, 1_000_000: 10.0}
 FRAMES_OF = {100_000: 120, 1_000_000: 24}
 
 
-def seconds_per_frame(fr, views, frames: int, rounds: int) -> float:
-    """The best round's mean wall time per frame, a weight changing every frame, over the whole clip."""
-    tracks = [tr for v in views for tr in v.tracks]
-    n = tracks[0].n_frames
-    step = max(1, n // frames)
-    for i in range(2):
-        fr.draw(views, i / tracks[0].fps)
-        fr.ctx.finish()
-    best = float("inf")
-    for r in range(rounds):
-        start = time.perf_counter()
-        for i in range(frames):
-            for tr in tracks:
-                tr.weights[i % tr.k] = 1.0 + 0.4 * np.sin(0.7 * (i + r * frames))
-            fr.draw(views, ((i * step + r) % n) / tracks[0].fps)
-            fr.target.resolve()
-            fr.ctx.finish()
-        best = min(best, (time.perf_counter() - start) / frames)
+def frame_costs(fr, scenes: dict, frames: int, rounds: int) -> dict:
+    """Per scene, the best round's mean wall time and CPU time (this process's, llvmpipe's threads included)
+    per frame, a weight changing every frame, over the whole clip; the scenes take turns round by round, so
+    that the shared machine's load falls on each alike."""
+    best = {name: (float("inf"), float("inf")) for name in scenes}
+    for r in range(rounds + 1):  # the first round warms up
+        for name, views in scenes.items():
+            tracks = [tr for v in views for tr in v.tracks]
+            n, fps = tracks[0].n_frames, tracks[0].fps
+            step = max(1, n // frames)
+            wall, cpu = time.perf_counter(), time.process_time()
+            for i in range(frames):
+                for tr in tracks:
+                    tr.weights[i % tr.k] = 1.0 + 0.4 * np.sin(0.7 * (i + r * frames))
+                fr.draw(views, ((i * step + r) % n) / fps)
+                fr.target.resolve()
+                fr.ctx.finish()
+            cost = ((time.perf_counter() - wall) / frames, (time.process_time() - cpu) / frames)
+            if r:
+                best[name] = tuple(min(a, b) for a, b in zip(best[name], cost))
     return best
 
 
 def measure(ctx, n: int, frames: int, rounds: int) -> dict:
-    """ms per frame of the sprites and of the plain points for ``n`` particles, per antialiasing mode."""
+    """(wall, CPU) seconds per frame of the sprites and of the plain points for ``n`` particles, per
+    antialiasing mode."""
     from rtedit import pipeline
     from rtedit.edit.settings import Decomposition, Settings
     from rtedit.render.compose import FrameRenderer, View, frame_view
@@ -79,13 +83,15 @@ def measure(ctx, n: int, frames: int, rounds: int) -> dict:
     plain = ModelTrack(ctx, model)
     cam = frame_view([sprites], SIZE, follow=False)
     layer = sprites.layer
-    print(f"  sprites: {layer.size:.3f} m across when hot, {layer.intensity:.3f} intensity (the defaults)")
+    print(f"  sprites: {layer.size:.3f} m across when hot, {layer.intensity:.3f} intensity (the defaults), "
+          f"{'splatted by a compute pass' if layer.splatted else 'point sprites'}")
+    scenes = {name: [View([track], cam, (0, 0) + SIZE, follow=False)]
+              for name, track in (("plain points (baseline)", plain), ("soft sprites", sprites))}
     out = {}
     for mode in ("auto", "msaa"):
         fr = FrameRenderer(ctx, SIZE, antialias=mode)
-        for name, track in (("plain points (baseline)", plain), ("soft sprites", sprites)):
-            views = [View([track], cam, (0, 0) + SIZE, follow=False)]
-            out[(name, mode)] = seconds_per_frame(fr, views, frames, rounds)
+        for name, cost in frame_costs(fr, scenes, frames, rounds).items():
+            out[(name, mode)] = cost
         fr.release()
     return out
 
@@ -108,49 +114,42 @@ def main() -> None:
     counts = {"100k": [100_000], "1m": [1_000_000], None: [100_000, 1_000_000]}[args.only]
     for n in counts:
         r = measure(ctx, n, args.frames, args.rounds)
-        print(f"  {'':28} {'auto (none) ms':>15} {'fps':>6} {'msaa ms':>9} {'fps':>6}")
+        print(f"  {'':26} {'auto (none): ms':>15} {'fps':>6} {'CPU ms':>7}   {'msaa: ms':>9} {'fps':>6} {'CPU ms':>7}")
         for name in ("plain points (baseline)", "soft sprites"):
-            a, m = r[(name, "auto")], r[(name, "msaa")]
-            print(f"  {name:28} {a * 1e3:15.1f} {1 / a:6.1f} {m * 1e3:9.1f} {1 / m:6.1f}")
-        fps = 1 / r[("soft sprites", "auto")]
-        print(f"  {n:,} soft sprites at the editor's default: {fps:.1f} fps; target {TARGETS[n]:.0f}: "
-              f"{'met' if fps >= TARGETS[n] else 'NOT met'}; load average now {os.getloadavg()[0]:.1f}")
+            cells = [f"{w * 1e3:15.1f} {1 / w:6.1f} {c * 1e3:7.1f}" for w, c in (r[(name, m)] for m in ("auto", "msaa"))]
+            print(f"  {name:26} " + "   ".join(cells))
+        fps = 1 / r[("soft sprites", "auto")][0]
+        ratio = r[("soft sprites", "auto")][1] / r[("plain points (baseline)", "auto")][1]
+        print(f"  {n:,} soft sprites at the editor's default: {fps:.1f} fps (CPU {ratio:.2f} x the baseline's); "
+              f"target {TARGETS[n]:.0f}: {'met' if fps >= TARGETS[n] else 'NOT met'}; "
+              f"load average now {os.getloadavg()[0]:.1f}")
 
 
 def editor(rounds: int) -> None:
-    """The ``particles.playing`` scenario of tests/gui_scenarios_particles.py, the best of ``rounds`` runs."""
+    """The ``particles.playing`` scenario of tests/gui_scenarios_particles.py, the best of ``rounds`` runs
+    (without a display, the benchmark runs itself again under xvfb-run)."""
     import json
     import shutil
     import subprocess
     import sys
     import tempfile
     from pathlib import Path
-    repo = Path(__file__).resolve().parent.parent
-    env = dict(os.environ)
-    xvfb = None
-    if not env.get("DISPLAY"):
-        if shutil.which("Xvfb") is None:
-            sys.exit("--editor needs a display or Xvfb (apt-get install xvfb)")
-        xvfb = subprocess.Popen(["Xvfb", ":79", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(1.0)
-        env["DISPLAY"] = ":79"
+    if not os.environ.get("DISPLAY"):
+        if shutil.which("xvfb-run") is None:
+            sys.exit("--editor needs a display or xvfb-run (apt-get install xvfb)")
+        os.execvp("xvfb-run", ["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", sys.executable, *sys.argv])
+    scenarios = Path(__file__).resolve().parent.parent / "tests" / "gui_scenarios.py"
     runs = []
-    try:
-        with tempfile.TemporaryDirectory() as work:
-            for i in range(rounds):
-                folder = Path(work) / f"run{i}"
-                folder.mkdir()
-                subprocess.run([sys.executable, str(repo / "tests" / "gui_scenarios.py"), "particles.playing",
-                                str(folder)], env=dict(env, XDG_STATE_HOME=str(folder)), check=True,
-                               capture_output=True, timeout=600)
-                r = json.loads((folder / "particles.playing.json").read_text())
-                if "exception" in r:
-                    sys.exit(r["exception"])
-                runs.append(r)
-    finally:
-        if xvfb is not None:
-            xvfb.terminate()
+    with tempfile.TemporaryDirectory() as work:
+        for i in range(rounds):
+            folder = Path(work) / f"run{i}"
+            folder.mkdir()
+            subprocess.run([sys.executable, str(scenarios), "particles.playing", str(folder)], check=True,
+                           env=dict(os.environ, XDG_STATE_HOME=str(folder)), capture_output=True, timeout=600)
+            r = json.loads((folder / "particles.playing.json").read_text())
+            if "exception" in r:
+                sys.exit(r["exception"])
+            runs.append(r)
     best = {key: max(r[key] for r in runs) for key in runs[0]}
     print(f"the explosion demo (50,000 particles) in the editor, 1280x720, playing, the best of {rounds} runs "
           f"(load average {os.getloadavg()[0]:.1f}):")

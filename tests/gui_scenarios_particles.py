@@ -8,7 +8,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from gui_scenarios import screenshot, show
+from gui_scenarios import show
+from gui_scenarios_face import _save_screen
 
 SIZES = {"height": (1280, 720), "playing": (1280, 720)}
 
@@ -19,14 +20,6 @@ PARTICLES = {"height": 20_000}  # the test's demo is smaller than the default 50
 def make_session(name, workdir):
     from rtedit.cli.app_commands import demo_explosion_session
     return demo_explosion_session(particles=PARTICLES.get(name))
-
-
-def _save_screen(ctx, app, name: str) -> None:
-    """The window as a PNG in the scenario's folder, to look at (gui_scenarios.py runs as ``__main__``)."""
-    import sys
-
-    from PIL import Image
-    Image.fromarray(screenshot(ctx, app)).save(sys.modules["__main__"].WORKDIR / name)
 
 
 def _wait_drawn(ctx, app, seconds: float = 40.0) -> None:
@@ -89,14 +82,12 @@ def scenario_height(ctx, app, out):
     out["weights"] = list(s.state.weights)
     out["records"] = [record_text(r.to_dict()) for r in s.state.edit_records()]
     out["gpu_cpu_max"] = _gpu_against_edit(app)
-    before = app.probe["main_pixels"].copy()
-    h = out["height"]
+    before, h = app.probe["main_pixels"].copy(), out["height"]
     show(ctx, "Weights")
     ctx.item_input_value(f"**/scale {h + 1}", 0.5)
     frame_set = app.ui.frames
     ctx.yield_(1)  # the next frame draws with the new weight
-    out["weight_after"] = s.state.weights[h]
-    out["frames_after"] = app.ui.frames - frame_set
+    out["weight_after"], out["frames_after"] = s.state.weights[h], app.ui.frames - frame_set
     after = app.probe["main_pixels"].copy()
     out["tracks_after"] = [type(tr).__name__ for v in app.views.main_views_drawn for tr in v.tracks]
     out["slider_changed_share"] = _changed(before, after)
@@ -113,29 +104,29 @@ def scenario_height(ctx, app, out):
     _save_screen(ctx, app, "explosion_demo.png")
 
 
+def _fps(ctx, app, settle: int, frames: int) -> float:
+    """Frames per second over ``frames`` frames, after ``settle`` frames."""
+    ctx.yield_(settle)
+    start, first = time.perf_counter(), app.frames
+    ctx.yield_(frames)
+    return (app.frames - first) / (time.perf_counter() - start)
+
+
 def scenario_playing(ctx, app, out):
     """Frames per second at 1280x720 with the explosion demo playing (benchmarks/bench_particle_view.py --editor):
-    the original and the edited plume in the main view, the grid of components; then the interface alone."""
+    the original and the edited plume in the main view, the grid of components; with the trails; then the
+    interface alone."""
     app.ui.playback.playing = True
     _wait_drawn(ctx, app)
     app.probe["enabled"] = False  # the tests' read-backs are not the editor's
     show(ctx, "Components")
-    ctx.yield_(20)
-    t0, f0 = time.perf_counter(), app.frames
-    ctx.yield_(90)
-    out["fps"] = (app.frames - f0) / (time.perf_counter() - t0)
+    out["fps"] = _fps(ctx, app, 20, 90)
     app.views.scenes.trails = True
-    ctx.yield_(10)
-    t0, f0 = time.perf_counter(), app.frames
-    ctx.yield_(60)
-    out["fps_trails"] = (app.frames - f0) / (time.perf_counter() - t0)
+    out["fps_trails"] = _fps(ctx, app, 10, 60)
     app.views.scenes.trails = False
     app.ui.draw_views = False
-    ctx.yield_(10)
-    t0, f0 = time.perf_counter(), app.frames
-    ctx.yield_(90)
-    out["fps_ui_alone"] = (app.frames - f0) / (time.perf_counter() - t0)
+    out["fps_ui_alone"] = _fps(ctx, app, 10, 90)
     app.ui.draw_views = True
-    ctx.yield_(5)
     app.probe["enabled"] = True
+    ctx.yield_(5)
     _save_screen(ctx, app, "explosion_demo_playing.png")
