@@ -5,7 +5,10 @@ degree-1 polynomial, scipy's ``RBFInterpolator(kernel='linear', degree=1)``)
 computed in the same test, over the narrow face area (the first 6,706
 vertices), for three kinds of marker layout: rtedit's own 109 markers, 109
 markers by farthest-point sampling of the narrow face area, and the 68
-Multi-PIE landmarks.
+Multi-PIE landmarks. Three maps: the baseline, the opening-aware map, and the
+opening-aware map with the face's own expression shapes as a prior (the map
+for the built-in face), the last also on ten held-out expressions and on
+motion its prior cannot make (the expression's shapes taken out of it).
 """
 
 from __future__ import annotations
@@ -13,9 +16,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtedit.analysis.face_map_truth import lip_ratio, map_errors, marker_layouts, truth_expressions
+from rtedit.analysis.face_map_truth import ISSUE_EXPRESSIONS, held_out_expressions, lip_ratio, map_errors, \
+    marker_layouts, prior_without, truth_expressions
 from rtedit.errors import MotionError
 from rtedit.face import rbf
+from rtedit.face.shape_prior import ShapePrior
+
+MAPS = ("baseline", "opening-aware", "with shapes")
 
 # Farthest-point layouts from these start vertices: 0 has no marker on the upper eyelids, 3000 has.
 FPS_STARTS = (0, 3000)
@@ -33,33 +40,40 @@ def model(face):
 
 
 @pytest.fixture(scope="module")
+def prior(face):
+    return ShapePrior.of_face(face)
+
+
+@pytest.fixture(scope="module")
 def layouts(face):
     return marker_layouts(face, FPS_STARTS)
 
 
 @pytest.fixture(scope="module")
-def maps(face, model, layouts):
+def maps(face, model, prior, layouts):
     v = face.vertices
-    return {name: (rbf.euclidean_rbf_weights(v[mk], v), rbf.opening_aware_weights(v, face.quads, mk, model=model))
+    return {name: (rbf.euclidean_rbf_weights(v[mk], v), rbf.opening_aware_weights(v, face.quads, mk, model=model),
+                   rbf.opening_aware_weights(v, face.quads, mk, model=model, prior=prior))
             for name, mk in layouts.items()}
 
 
 @pytest.fixture(scope="module")
 def errors(face, layouts, maps):
-    """Mean per-vertex error (cm), baseline and opening-aware, per layout and expression: narrow area, beyond."""
-    out = {}
+    """Mean per-vertex error (cm) of each map, per layout and expression: narrow area, beyond."""
+    out, expressions = {}, {**truth_expressions(face), **held_out_expressions(face)}
     for lay, mk in layouts.items():
-        found = map_errors(face, mk, dict(zip(("baseline", "opening-aware"), maps[lay])), truth_expressions(face))
+        found = map_errors(face, mk, dict(zip(MAPS, maps[lay])), expressions)
         out.update({(lay, name, which): e[:2] for (name, which), e in found.items()})
     return out
 
 
-def ratio(errors, lay, name, part=0):
-    return errors[lay, name, "opening-aware"][part] / errors[lay, name, "baseline"][part]
+def ratio(errors, lay, name, part=0, which="opening-aware"):
+    return errors[lay, name, which][part] / errors[lay, name, "baseline"][part]
 
 
-def table(errors, layouts, names) -> str:
-    rows = [f"{lay:>24}: " + ", ".join(f"{n} {ratio(errors, lay, n):.2f}" for n in names) for lay in layouts]
+def table(errors, layouts, names, which="opening-aware") -> str:
+    rows = [f"{lay:>24}: " + ", ".join(f"{n} {ratio(errors, lay, n, which=which):.2f}" for n in names)
+            for lay in layouts]
     return "\n".join(rows)
 
 
@@ -141,10 +155,40 @@ def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(erro
         assert np.mean([ratio(errors, lay, n) for n in names[:4]]) <= 0.84, table(errors, layouts, names)
 
 
+def test_with_the_faces_shapes_every_layout_reaches_the_issues_targets(errors, layouts, face):
+    """Jaw opening at most 0.5 of the baseline's error; the issue's four expressions, all eight and the ten
+    held-out ones (not used to choose the settings) at most 0.6 on average."""
+    names, held = list(truth_expressions(face)), list(held_out_expressions(face))
+    for lay in layouts:
+        shown = table(errors, layouts, names + held, "with shapes")
+        assert ratio(errors, lay, "jaw open", which="with shapes") <= 0.5, shown
+        for group in (names[:4], names, held):
+            assert np.mean([ratio(errors, lay, n, which="with shapes") for n in group]) <= 0.6, (lay, group, shown)
+
+
+def test_motion_the_shapes_cannot_make_is_left_to_the_opening_aware_map(face, model, layouts):
+    """With the expression's own shapes taken out of the prior (the issue's four and a blink), the map does
+    about as well as the opening-aware map alone, not as well as with them: the prior's gain is where the
+    motion is one it can make. A blink without the blink shapes is the worst, about the baseline's error
+    (1.08 of it with the 68 landmarks)."""
+    v = face.vertices
+    expressions = truth_expressions(face)
+    for lay in ("built-in", "landmarks 68"):
+        mk = layouts[lay]
+        base = rbf.euclidean_rbf_weights(v[mk], v)
+        found = []
+        for name in (*ISSUE_EXPRESSIONS, "blink"):
+            w = rbf.opening_aware_weights(v, face.quads, mk, model=model, prior=prior_without(face, expressions[name]))
+            e = map_errors(face, mk, {"baseline": base, "held out": w}, {name: expressions[name]})
+            found.append(e[name, "held out"][0] / e[name, "baseline"][0])
+        assert max(found) <= 1.1 and np.mean(found) <= 0.85, (lay, np.round(found, 2))
+
+
 def test_beyond_the_markers_no_worse_than_the_baseline(errors, layouts, face):
     for lay in layouts:
-        for name in truth_expressions(face):
-            assert ratio(errors, lay, name, part=1) <= 1.0 + 1e-9, (lay, name)
+        for name in {**truth_expressions(face), **held_out_expressions(face)}:
+            for which in MAPS[1:]:
+                assert ratio(errors, lay, name, part=1, which=which) <= 1.0 + 1e-9, (lay, name, which)
 
 
 # --------------------------------------------------------------------------- not glued
@@ -156,8 +200,8 @@ def test_under_a_jaw_opening_the_upper_lip_stays(face, layouts, maps):
     v = face.vertices
     assert 0.08 < lip_ratio(face, truth) < 0.13
     for lay, mk in layouts.items():
-        base, ours = (lip_ratio(face, v + w @ (truth[mk] - v[mk])) for w in maps[lay])
-        assert ours <= 0.2, (lay, ours)
+        base, *ours = (lip_ratio(face, v + w @ (truth[mk] - v[mk])) for w in maps[lay])
+        assert max(ours) <= 0.2, (lay, ours)
         if lay.startswith("farthest"):
             assert base > 0.3, (lay, base)
 
@@ -183,8 +227,8 @@ def test_under_a_blink_the_lower_eyelid_is_not_dragged(face, model, layouts, map
     for lay in ("built-in", "landmarks 68", "farthest-point from 3000"):
         mk = layouts[lay]
         ring = np.setdiff1d(lower, mk)
-        base, ours = (np.linalg.norm((w @ (truth[mk] - v[mk]))[ring], axis=1).mean() for w in maps[lay])
-        assert ours <= 1.2 * true_motion, (lay, ours, true_motion)
+        base, *ours = (np.linalg.norm((w @ (truth[mk] - v[mk]))[ring], axis=1).mean() for w in maps[lay])
+        assert max(ours) <= 1.2 * true_motion, (lay, ours, true_motion)
     assert base > 1.5 * true_motion  # the farthest-point layout, last in the loop
 
 

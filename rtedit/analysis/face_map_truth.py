@@ -45,6 +45,35 @@ def truth_expressions(face) -> dict:
     }
 
 
+def held_out_expressions(face) -> dict:
+    """Expression name -> weight vector: ten more, none used to choose the maps' settings (the held-out
+    check of :func:`truth_expressions`' figures)."""
+    both = lambda name, value: {name + "_L": value, name + "_R": value}  # noqa: E731
+    return {name: face.weight_vector(shapes) for name, shapes in {
+        "jaw left, pucker": {"jawLeft": 0.6, "mouthPucker": 0.5},
+        "cheeks puffed": both("cheekPuff", 1.0),
+        "half smile": {"mouthSmile_L": 0.8, "eyeSquint_L": 0.5, "cheekRaiser_L": 0.4},
+        "stretch, brows down": {**both("mouthStretch", 0.7), **both("browDown", 0.5)},
+        "look up": {**both("eyeLookUp", 1.0), **both("browOuterUp", 0.3)},
+        "lips rolled in": {"mouthRollLower": 0.7, "mouthRollUpper": 0.7},
+        "sneer": {**both("noseSneer", 0.8), **both("mouthUpperUp", 0.5)},
+        "jaw forward, open": {"jawForward": 0.6, "jawOpen": 0.4},
+        "wink": {"eyeBlink_R": 1.0, "cheekSquint_R": 0.4},
+        "mouth right, shrug": {"mouthRight": 0.7, "mouthShrugUpper": 0.5, "mouthShrugLower": 0.5},
+    }.items()}
+
+
+def prior_without(face, weights):
+    """The face's shape prior without the shapes (left and right alike) that ``weights`` uses: how the map
+    does on motion its prior cannot make."""
+    from rtedit.face.shape_prior import ShapePrior
+    family = [n[:-2] if n.endswith(("_L", "_R")) else n for n in face.expression_names]
+    used = {family[k] for k in np.flatnonzero(weights)}
+    keep = [k for k, f in enumerate(family) if f not in used]
+    return ShapePrior(face.vertices, face.triangles, face.expression_deltas[keep],
+                      region=np.arange(face.narrow_face_vertex_count))
+
+
 def farthest_point_markers(points: np.ndarray, n: int, start: int) -> np.ndarray:
     """``n`` indices of ``points`` by farthest-point sampling (Euclidean) from ``start``."""
     idx = [int(start)]

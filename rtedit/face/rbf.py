@@ -34,6 +34,9 @@ Two maps:
   ``inner * width`` of an opening (surface distance to its rim, ``width`` the
   opening's corner-to-corner size) falling smoothly to ``0`` at
   ``outer * width``. Both maps are exact and affine-exact, so the blend is.
+  With ``prior`` (:class:`rtedit.face.shape_prior.ShapePrior`, a mesh's own
+  expression shapes: the built-in face's), the map predicts from the shapes
+  what they can make and interpolates only what they leave at the markers.
 
 The mesh-only work (cotangent Laplacian, openings, distances to them, the
 sparse factorisation) is done once per mesh in :class:`SurfaceModel` and
@@ -364,7 +367,7 @@ def surface_kriging_weights(model: SurfaceModel, marker_vertices, rows=None) -> 
 
 
 def opening_aware_weights(vertices, faces, marker_vertices, *, model: SurfaceModel | None = None,
-                          openings=None) -> np.ndarray:
+                          openings=None, prior=None) -> np.ndarray:
     """The opening-aware map ``W`` (n_vertices, n_markers); see the module text.
 
     Parameters
@@ -377,6 +380,9 @@ def opening_aware_weights(vertices, faces, marker_vertices, *, model: SurfaceMod
         The mesh's precomputed model (built here when absent).
     openings : list of index arrays, optional
         Rim loops of the openings, when :func:`find_openings` would get them wrong.
+    prior : rtedit.face.shape_prior.ShapePrior, optional
+        The mesh's expression shapes: the map then predicts what they can make
+        and interpolates what is left (see :mod:`rtedit.face.shape_prior`).
     """
     v = np.asarray(vertices, dtype=np.float64)
     mk = _check_markers(len(v), marker_vertices)
@@ -388,6 +394,12 @@ def opening_aware_weights(vertices, faces, marker_vertices, *, model: SurfaceMod
         b = model.blend[rows][:, None]
         w[rows] = b * surface_kriging_weights(model, mk, rows) + (1.0 - b) * w[rows]
     w[mk] = np.eye(len(mk))  # exact to the last bit (it is already, to round-off)
+    if prior is not None:
+        rows = np.flatnonzero(prior.blend > 0)
+        shaped = prior.weights(mk)
+        # W_open interpolates what W_shapes leaves at the markers: exact there and for affine motion still.
+        w[rows] += prior.blend[rows, None] * (shaped[rows] - w[rows] @ shaped[mk])
+        w[mk] = np.eye(len(mk))
     return w
 
 
