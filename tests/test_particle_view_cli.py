@@ -60,8 +60,9 @@ def test_render_draws_particle_files_as_sprites_whichever_way_they_are_named(gl_
         assert r.returncode == 0, r.stderr
         outs.append(_png(out))
     assert np.abs(outs[0] - outs[1]).max() <= 2 and np.array_equal(outs[1], outs[2])
+    from rtedit.render.renderer import BACKGROUND
     top = outs[0][:90]
-    lit = top[top.max(axis=-1) > 100]
+    lit = top[np.abs(top - np.round(np.array(BACKGROUND) * 255)).max(axis=-1) > 25]
     assert lit.shape[0] > 200 and np.median(np.abs(lit[:, 0] - lit[:, 2])) < 30  # a grey smoke cap at frame 110
 
 

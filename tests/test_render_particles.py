@@ -151,7 +151,7 @@ def test_the_component_grid_of_an_explosion_tells_its_components_apart(gl, model
         assert rows.size and (rows[-1] - rows[0]) > 0.3 * h, f"{v.title}: the plume is not framed"
         cells.append(cell.astype(int))
     diffs = [np.abs(a - b).mean() for i, a in enumerate(cells) for b in cells[i + 1:]]
-    assert min(diffs) > 2.0, f"two cells look alike: mean difference {min(diffs):.2f}"
+    assert min(diffs) > 4.0, f"two cells look alike: mean difference {min(diffs):.2f}"  # before: 1.98
 
 
 def test_golden_trails_of_the_original_and_the_edited_explosion(gl, cloud, model, update):
