@@ -12,7 +12,9 @@ true mesh, per layout and expression, of the baseline, the opening-aware map
 ("open") and with the shapes ("shapes"), as ratios to the baseline; "held"
 is the map with shapes when the expression's own shapes are taken out of the
 prior (motion the prior cannot make). The eight expressions come first, then
-ten held out (not used to choose the settings). Targets of issue 14: jaw
+ten held out (not used to choose the shape prior's form, but its taper and
+ridge were chosen looking at them too) and twelve seeded random mixes of 3 to
+5 shapes (never looked at while choosing anything). Targets of issue 14: jaw
 opening at most 0.5 of the baseline, the average over expressions at most
 0.6, beyond the markers (the rest of the head) no worse, the upper lip at
 most 20 % of the lower under a jaw opening.
@@ -39,7 +41,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from rtedit.analysis.face_map_truth import ISSUE_EXPRESSIONS, held_out_expressions, lip_ratio, map_errors, \
-        marker_layouts, prior_without, truth_expressions
+        marker_layouts, prior_without, random_expressions, truth_expressions
     from rtedit.face import default_layout, load_default_face, rbf
     from rtedit.face.shape_prior import ShapePrior
 
@@ -61,8 +63,8 @@ def main() -> None:
               f"{'met' if t[1] <= 0.2 else 'NOT met'}")
     print(f"  surface part: {len(model.surface_vertices)} vertices blended, covariance on {len(model.domain)}")
 
-    named, held = truth_expressions(face), held_out_expressions(face)
-    expressions = {**named, **held}
+    named, held, mixes = truth_expressions(face), held_out_expressions(face), random_expressions(face)
+    expressions = {**named, **held, **mixes}
     print("\nMean per-vertex error over the narrow face area (cm): baseline (as a share of the mean motion), and "
           "each map's ratio to it")
     summary = []
@@ -84,15 +86,17 @@ def main() -> None:
         jaw = face.deform(named["jaw open"])
         lips = [lip_ratio(face, v + w @ (jaw[markers] - v[markers])) for w in maps.values()]
         mean = {group: np.mean([ratios[n] for n in names], axis=0)
-                for group, names in (("four", ISSUE_EXPRESSIONS), ("eight", named), ("held out", held))}
+                for group, names in (("four", ISSUE_EXPRESSIONS), ("eight", named), ("held out", held),
+                                     ("mixes", mixes))}
         print(f"  with shapes: jaw {_met(ratios['jaw open'][1], 0.5)}, four {_met(mean['four'][1], 0.6)}, eight "
-              f"{_met(mean['eight'][1], 0.6)}, held out {_met(mean['held out'][1], 0.6)}; upper/lower lip "
+              f"{_met(mean['eight'][1], 0.6)}, held out {_met(mean['held out'][1], 0.6)}, random mixes "
+              f"{_met(mean['mixes'][1], 0.6)}; upper/lower lip "
               f"{lips[2]:.2f} (open {lips[1]:.2f}, baseline {lips[0]:.2f}, truth {lip_ratio(face, jaw):.2f}; <= 0.2)")
         summary.append((lay, ratios["jaw open"], mean))
     print("\nratio to the baseline: open / shapes / held (the expression's shapes out of the prior)")
-    print(f"  {'layout':24} {'jaw':>16} {'four':>16} {'eight':>16} {'ten held out':>16}")
+    print(f"  {'layout':24} {'jaw':>16} {'four':>16} {'eight':>16} {'ten held out':>16} {'12 random mixes':>16}")
     for lay, jaw_r, mean in summary:
-        cells = [jaw_r] + [mean[g] for g in ("four", "eight", "held out")]
+        cells = [jaw_r] + [mean[g] for g in ("four", "eight", "held out", "mixes")]
         print(f"  {lay:24} " + " ".join(f"{c[0]:4.2f}/{c[1]:4.2f}/{c[2]:4.2f}".rjust(16) for c in cells))
 
 

@@ -7,8 +7,9 @@ vertices), for three kinds of marker layout: rtedit's own 109 markers, 109
 markers by farthest-point sampling of the narrow face area, and the 68
 Multi-PIE landmarks. Three maps: the baseline, the opening-aware map, and the
 opening-aware map with the face's own expression shapes as a prior (the map
-for the built-in face), the last also on ten held-out expressions and on
-motion its prior cannot make (the expression's shapes taken out of it).
+for the built-in face), the last also on ten held-out expressions, twelve
+seeded random mixes of shapes, and motion its prior cannot make (the
+expression's shapes taken out of it).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 import pytest
 
 from rtedit.analysis.face_map_truth import ISSUE_EXPRESSIONS, held_out_expressions, lip_ratio, map_errors, \
-    marker_layouts, prior_without, truth_expressions
+    marker_layouts, prior_without, random_expressions, truth_expressions
 from rtedit.errors import MotionError
 from rtedit.face import rbf
 from rtedit.face.shape_prior import ShapePrior
@@ -60,7 +61,7 @@ def maps(face, model, prior, layouts):
 @pytest.fixture(scope="module")
 def errors(face, layouts, maps):
     """Mean per-vertex error (cm) of each map, per layout and expression: narrow area, beyond."""
-    out, expressions = {}, {**truth_expressions(face), **held_out_expressions(face)}
+    out, expressions = {}, {**truth_expressions(face), **held_out_expressions(face), **random_expressions(face)}
     for lay, mk in layouts.items():
         found = map_errors(face, mk, dict(zip(MAPS, maps[lay])), expressions)
         out.update({(lay, name, which): e[:2] for (name, which), e in found.items()})
@@ -156,21 +157,23 @@ def test_every_layout_beats_the_baseline_on_average_and_under_a_jaw_opening(erro
 
 
 def test_with_the_faces_shapes_every_layout_reaches_the_issues_targets(errors, layouts, face):
-    """Jaw opening at most 0.5 of the baseline's error; the issue's four expressions, all eight and the ten
-    held-out ones (not used to choose the settings) at most 0.6 on average."""
-    names, held = list(truth_expressions(face)), list(held_out_expressions(face))
+    """Jaw opening at most 0.5 of the baseline's error; the issue's four expressions, all eight, ten held-out
+    ones and twelve random mixes (never looked at while choosing the settings) at most 0.6 on average
+    (measured 0.08-0.30, 0.34-0.45, 0.32-0.43, 0.39-0.59, 0.39-0.56)."""
+    names, held, mixes = list(truth_expressions(face)), list(held_out_expressions(face)), list(random_expressions(face))
     for lay in layouts:
-        shown = table(errors, layouts, names + held, "with shapes")
+        shown = table(errors, layouts, names + held + mixes, "with shapes")
         assert ratio(errors, lay, "jaw open", which="with shapes") <= 0.5, shown
-        for group in (names[:4], names, held):
+        for group in (names[:4], names, held, mixes):
             assert np.mean([ratio(errors, lay, n, which="with shapes") for n in group]) <= 0.6, (lay, group, shown)
 
 
 def test_motion_the_shapes_cannot_make_is_left_to_the_opening_aware_map(face, model, layouts):
-    """With the expression's own shapes taken out of the prior (the issue's four and a blink), the map does
-    about as well as the opening-aware map alone, not as well as with them: the prior's gain is where the
-    motion is one it can make. A blink without the blink shapes is the worst, about the baseline's error
-    (1.08 of it with the 68 landmarks)."""
+    """With the expression's own shapes taken out of the prior (the issue's four and a blink), the map still
+    does better than the opening-aware map alone (measured 0.68 on average on the built-in layout, where that
+    map makes 0.74; 0.78 against 0.84 with the 68 landmarks), though far from the 0.3-0.45 with them: most of
+    the prior's gain is where the motion is one it can make. The worst is a blink without the blink shapes
+    on the 68 landmarks, 1.02 of the baseline's error (the opening-aware map alone: 0.97)."""
     v = face.vertices
     expressions = truth_expressions(face)
     for lay in ("built-in", "landmarks 68"):
@@ -181,7 +184,7 @@ def test_motion_the_shapes_cannot_make_is_left_to_the_opening_aware_map(face, mo
             w = rbf.opening_aware_weights(v, face.quads, mk, model=model, prior=prior_without(face, expressions[name]))
             e = map_errors(face, mk, {"baseline": base, "held out": w}, {name: expressions[name]})
             found.append(e[name, "held out"][0] / e[name, "baseline"][0])
-        assert max(found) <= 1.1 and np.mean(found) <= 0.85, (lay, np.round(found, 2))
+        assert max(found) <= 1.05 and np.mean(found) <= 0.8, (lay, np.round(found, 2))
 
 
 def test_beyond_the_markers_no_worse_than_the_baseline(errors, layouts, face):

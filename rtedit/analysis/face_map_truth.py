@@ -63,6 +63,19 @@ def held_out_expressions(face) -> dict:
     }.items()}
 
 
+def random_expressions(face, count: int = 12, seed: int = 14) -> dict:
+    """``count`` seeded random mixes of 3 to 5 shapes at weights 0.3 to 1 (``mix 1`` ...): a held-out set
+    never looked at while choosing the settings (the ten of :func:`held_out_expressions` were)."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for i in range(count):
+        k = rng.choice(len(face.expression_names), size=int(rng.integers(3, 6)), replace=False)
+        w = np.zeros(len(face.expression_names))
+        w[k] = rng.uniform(0.3, 1.0, size=len(k))
+        out[f"mix {i + 1}"] = w
+    return out
+
+
 def prior_without(face, weights):
     """The face's shape prior without the shapes (left and right alike) that ``weights`` uses: how the map
     does on motion its prior cannot make."""
