@@ -89,3 +89,33 @@ def test_usage_mistakes_exit_2_and_info_describes_what_it_can(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert out.startswith(f"{walk}: skeleton") and err.count("\n") == 1
     assert "it is a decomposition (rtedit edit --model" in err
+
+
+def test_a_reader_that_leaves_early_stops_the_command_without_a_traceback(tmp_path):
+    """``rtedit info *.bvh | head -1``: the pipe closes after the first line."""
+    from rtedit.io import save
+    from rtedit.synth import generate
+    paths = []
+    for i in range(40):
+        paths.append(str(tmp_path / f"walk{i}.bvh"))
+        save(generate("walk", cycles=1), paths[-1])
+    info = subprocess.Popen([sys.executable, "-m", "rtedit", "info", *paths], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    info.stdout.readline()
+    info.stdout.close()
+    err = info.stderr.read().decode()
+    assert info.wait(timeout=50) == 1
+    assert "Traceback" not in err and err == "", err
+
+
+def test_a_file_the_system_refuses_is_one_line(tmp_path, capsys):
+    (tmp_path / "n.bvh").write_text("")
+    assert main(["demo", "face", "--out", str(tmp_path / "n.bvh")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("rtedit: error: ") and "n.bvh" in err and err.count("\n") == 1, err
+
+
+def test_an_option_is_never_read_as_the_start_of_a_longer_one(capsys):
+    """``--components`` (decompose and apply) on edit was taken for ``--components-count``."""
+    assert main(["edit", "x.bvh", "--components", "-o", "y.usd"]) == 2
+    assert "unrecognized arguments: --components" in capsys.readouterr().err

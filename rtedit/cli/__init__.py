@@ -7,6 +7,7 @@ for usage errors and 1 for the others; never a traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from rtedit.cli import commands
@@ -16,6 +17,10 @@ PROG = "rtedit"
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)  # --components must not be read as --components-count
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, not usage + error
         raise UsageError(message)
 
@@ -76,6 +81,13 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except MemoryError:
         print(f"{PROG}: error: out of memory", file=sys.stderr)
+        return 1
+    except BrokenPipeError:  # the reader of stdout left (| head): stop quietly, not at exit with a traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except OSError as e:  # a file the system refused (exists, is a folder, no permission, disk full)
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"{PROG}: error: {where}{e.strerror or e}", file=sys.stderr)
         return 1
 
 
