@@ -51,10 +51,8 @@ class ShapePrior:
 
     Parameters
     ----------
-    vertices : ndarray of shape (n_vertices, 3)
-        The rest mesh.
-    triangles : ndarray of shape (n_triangles, 3)
-        Its triangles (for surface distances to the region's border).
+    vertices, triangles : ndarray of shape (n_vertices, 3) and (n_triangles, 3)
+        The rest mesh (its triangles give surface distances to the region's border).
     shapes : ndarray of shape (n_shapes, n_vertices, 3)
         Offsets of each expression shape at weight 1.
     region : index array, optional
