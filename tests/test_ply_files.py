@@ -120,6 +120,26 @@ def test_refuses_to_overwrite_without_force(tmp_path):
         save(short, tmp_path / "c.ply", force=True, inputs=(tmp_path / "c.0002.ply",))
 
 
+def test_a_sequence_is_never_written_over_its_own_input_even_with_force(tmp_path, capsys):
+    """Read as a pattern or through one numbered file, every frame of the input sequence is an input."""
+    import hashlib
+    from rtedit.cli import main
+    from rtedit.synth.explosion import explosion
+    seq = tmp_path / "seq"
+    seq.mkdir()
+    write_ply_sequence(explosion(300, frames=12), str(seq / "e.####.ply"))
+    before = {f: hashlib.sha256(f.read_bytes()).hexdigest() for f in seq.iterdir()}
+    for source in ("e.####.ply", "e.0001.ply"):
+        for out in ("e.ply", "e.0005.ply", "e.####.ply"):
+            code = main(["edit", str(seq / source), "-k", "3", "--scale", "1:2@0", "-o", str(seq / out), "--force"])
+            err = capsys.readouterr().err
+            assert code == 1 and "output would replace the input file" in err, (source, out, err)
+    assert {f: hashlib.sha256(f.read_bytes()).hexdigest() for f in seq.iterdir()} == before
+    assert main(["edit", str(seq / "e.####.ply"), "-k", "3", "-o", str(tmp_path / "out.ply")]) == 0
+    out = capsys.readouterr().out
+    assert f"written to {tmp_path / 'out.0001.ply'} .. {tmp_path / 'out.0012.ply'} (12 files)" in out
+
+
 def _ply(header_lines, body: bytes = b"") -> bytes:
     return ("\n".join(header_lines) + "\n").encode() + body
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from rtedit.cli import face_commands, numbers, particle_commands, usd_scene
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
-from rtedit.cli.output import print_json, print_warnings
+from rtedit.cli.output import output_shown, print_json, print_warnings
 from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
 from rtedit.io import USD
@@ -300,7 +300,7 @@ def run_transfer(args) -> int:
     print("  " + feet_text(rep))
     if args.save_style:
         print(f"style written to {args.save_style}")
-    print(f"written to {args.output}")
+    print(f"written to {output_shown(args.output, result.motion.n_frames)}")
     return 0
 
 
@@ -444,7 +444,8 @@ def run_edit(args) -> int:
     if args.json:
         print_json(summary)
     else:
-        print(f"{len(records)} operation(s) on {model.n_components_} components; written to {args.output}"
+        print(f"{len(records)} operation(s) on {model.n_components_} components; written to "
+              f"{output_shown(args.output, outcome.result.n_frames)}"
               + (f"; expression weights to {args.weights}" if "weights" in summary else ""))
         particle_commands.print_edit_figures(summary)
     return 0
@@ -479,7 +480,8 @@ def run_apply(args) -> int:
         print_json({"output": args.output, "operations": project.edits.to_list(), **outcome.figures()})
     else:
         print(f"project replayed ({len(project.edits.records)} edit(s)"
-              f"{', transfer' if project.settings.transfer else ''}); written to {args.output}")
+              f"{', transfer' if project.settings.transfer else ''}); written to "
+              f"{output_shown(args.output, outcome.result.n_frames)}")
     return 0
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rtedit.cli import numbers
-from rtedit.cli.output import print_json
+from rtedit.cli.output import output_shown, print_json
 from rtedit.errors import RteditError
 
 
@@ -142,5 +142,5 @@ def run_particle_transfer(args, data, inputs: tuple, spec) -> int:
     if s["clamped"]:
         print(f"  ground rule: {s['clamped']} particle samples ({100 * s['clamped_share']:.1f} %) held at the ground "
               f"({s['ground']:.3g}), the deepest {s['deepest_below_ground']:.3g} below it")
-    print(f"written to {args.output}")
+    print(f"written to {output_shown(args.output, outcome.result.n_frames)}")
     return 0

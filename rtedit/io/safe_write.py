@@ -3,12 +3,13 @@ and always through a temporary name renamed into place."""
 
 from __future__ import annotations
 
+import functools
 import os
 import tempfile
 from pathlib import Path
 from typing import Callable
 
-from rtedit.errors import OutputPathError
+from rtedit.errors import OutputPathError, RteditError
 from rtedit.io.usd_stage import SUFFIXES as USD_SUFFIXES
 from rtedit.io.usd_stage import pxr
 
@@ -20,7 +21,7 @@ def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple 
     if out.suffix.lower() in USD_SUFFIXES:
         pxr(path)
     for inp in inputs:
-        if out == Path(inp).expanduser().resolve():
+        if out in _files_read(inp):
             raise OutputPathError(f"{path}: output would replace the input file; choose another name")
     if out.is_dir():
         raise OutputPathError(f"{path}: is a folder, expected a file name")
@@ -31,6 +32,31 @@ def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple 
     if not _can_make_a_file_in(out.parent):
         raise OutputPathError(f"{path}: folder {out.parent} is not writable")
     return out
+
+
+def _files_read(path) -> tuple:
+    """The files an input path is read from, resolved: a PLY sequence's every frame (``smoke.####.ply``
+    or one of its numbered files), else the path itself."""
+    from rtedit.io.ply_files import is_sequence_path
+    if is_sequence_path(path):
+        folder = Path(path).expanduser().resolve().parent
+        try:
+            listed = folder.stat().st_mtime_ns  # a file added or removed changes it: the cache stays true
+        except OSError:
+            listed = None
+        found = _sequence_members(os.fspath(path), listed)
+        if found:
+            return found
+    return (Path(path).expanduser().resolve(),)
+
+
+@functools.lru_cache(maxsize=64)
+def _sequence_members(path: str, listed) -> tuple:
+    from rtedit.io.ply_files import sequence_files
+    try:
+        return tuple(Path(f).expanduser().resolve() for _, f in sequence_files(path))
+    except RteditError:
+        return ()
 
 
 def _can_make_a_file_in(folder: Path) -> bool:
