@@ -10,6 +10,7 @@ time code (Blender frame ``f`` is time code ``f``).
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import os
@@ -119,10 +120,42 @@ def test_blender_reads_components_as_animated_shape_keys(tmp_path):
     (keys,) = got["shape_keys"].values()
     assert [list(k) for k in keys] == [names] * len(weights)
     values = np.array([[k[n] for n in names] for k in keys])
-    assert np.abs(values - weights[:, used]).max() < 1e-6
+    lo, hi = weights[:, used].min(axis=0), weights[:, used].max(axis=0)
+    assert np.abs(values - (weights[:, used] - lo) / (hi - lo)).max() < 1e-6  # each slider's 0..1 is its range
     (mesh,) = got["meshes"].values()
     want = _blender_axes(face.vertices + np.einsum("fk,kvc->fvc", weights[:, used], shapes), 0.01)
     assert np.abs(np.array(mesh) - want).max() < 1e-5 * np.ptp(want.reshape(-1, 3), axis=0).max()
+
+
+def test_blender_plays_a_face_models_components_unclamped_every_frame(tmp_path):
+    """``decompose --components`` on face takes: the component values run far outside Blender's 0..1
+    shape-key range, and Blender's evaluated mesh is still rtedit's ``C + sum_i u_i(t) G_i`` on every frame."""
+    from rtedit.cli import main
+    from rtedit.decompose.ica import MotionICA
+    from rtedit.decompose.marker_takes import join_takes
+    from rtedit.face.rig import FaceRig
+    from rtedit.render.face_mesh import face_basis, face_geometry
+    takes = []
+    for emotion in ("neutral", "sad"):
+        takes.append(tmp_path / f"{emotion}.npz")
+        markers = face_take(emotion, duration=0.5, seed=4).markers
+        save(dataclasses.replace(markers, positions=markers.positions[::3], fps=markers.fps / 3), takes[-1])
+    out = tmp_path / "facegrid.usdc"
+    assert main(["decompose", *map(str, takes), "-k", "6", "--seed", "0", "-o", str(out), "--components"]) == 0
+    model = MotionICA(6, random_state=0).fit(join_takes([load(p) for p in takes]))
+    rig = FaceRig.default()
+    _, mean, basis = face_basis(model, rig, face_geometry(rig))
+    u = model.sources_
+    assert u.min() < -1 and u.max() > 1  # what Blender would clamp
+    want = _blender_axes(mean + np.einsum("vck,fk->fvc", basis, u), meters_per_unit(markers.units))
+    got = _imported(out, len(u), tmp_path)
+    (mesh,) = got["meshes"].values()
+    size = np.ptp(want.reshape(-1, 3), axis=0).max()
+    err = np.abs(np.array(mesh) - want).max(axis=(1, 2)) / size
+    assert len(mesh) == len(u) and err.max() < 1e-5, f"frame {err.argmax()}: {err.max():.3g} of the face's size"
+    (keys,) = got["shape_keys"].values()
+    values = np.array([list(k.values()) for k in keys])
+    assert values.min() >= 0 and values.max() <= 1 and np.ptp(values, axis=0).min() > 0.99  # the sliders' range
 
 
 def test_blender_reads_the_particles_count_and_positions_every_frame(tmp_path):

@@ -138,7 +138,10 @@ def test_face_components_are_blend_shapes_weighted_by_the_sources(face_takes, tm
     assert list(UsdSkel.BindingAPI(face).GetBlendShapesAttr().Get()) == ["C1", "C2", "C3", "C4"]
     model = MotionICA(4, random_state=0).fit(join_takes([load(p) for p in face_takes]))
     weights = UsdSkel.Animation(stage.GetPrimAtPath("/Root/Skeleton/Animation")).GetBlendShapeWeightsAttr()
-    assert np.abs(np.array(weights.Get(37)) - model.sources_[37]).max() < 1e-6 * np.abs(model.sources_).max()
+    w = np.array([weights.Get(f) for f in range(model.data_.n_frames)])
+    assert w.min() == 0 and w.max() == 1  # each shape's weight runs over 0..1, the sliders' range
+    lo, hi = np.array([face.GetChild(f"C{i + 1}").GetCustomDataByKey("rtedit:componentRange") for i in range(4)]).T
+    assert np.abs(lo + w * (hi - lo) - model.sources_).max() < 1e-6 * np.abs(model.sources_).max()  # u_i(t)
     rig = FaceRig.default()
     names = model.data_.reference.names
     order = [names.index(n) for n in rig.marker_names]

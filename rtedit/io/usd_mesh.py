@@ -30,6 +30,7 @@ from rtedit.io.usd_stage import (
 from rtedit.motion.point_motion import PointMotion
 
 FACE, MARKERS = f"{ROOT}/Face", f"{ROOT}/Markers"
+RANGE_KEY = "rtedit:componentRange"  # a blend shape's (lo, hi): its component's values over the take
 
 
 def write_mesh_usd(path, points: np.ndarray, faces: np.ndarray, *, fps: float, units: str,
@@ -63,11 +64,13 @@ def write_mesh_usd(path, points: np.ndarray, faces: np.ndarray, *, fps: float, u
             raise ValueError(f"blend shapes need points (V, 3), shapes (K, V, 3) and weights (F, K); got "
                              f"{points.shape}, {shapes.shape}, {weights.shape}")
         n_frames = weights.shape[0]
+        points, shapes, weights, ranges = slider_weights(points, shapes, weights)
     else:
+        ranges = None
         n_frames = points.shape[0]
 
     def fill(stage, root):
-        _define_mesh(stage, points, faces, normals, shapes, weights, shape_names)
+        _define_mesh(stage, points, faces, normals, shapes, weights, shape_names, ranges)
         if markers is not None:
             from rtedit.io.usd_points import define_points
             define_points(stage, MARKERS, markers)
@@ -76,7 +79,33 @@ def write_mesh_usd(path, points: np.ndarray, faces: np.ndarray, *, fps: float, u
                 inputs=inputs)
 
 
-def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names) -> None:
+def slider_weights(rest: np.ndarray, shapes: np.ndarray, weights: np.ndarray) -> tuple:
+    """The same vertices ``rest + sum_i weights_i shapes_i`` with every weight in 0..1 over the frames.
+
+    Parameters
+    ----------
+    rest : ndarray of shape (n_vertices, 3)
+    shapes : ndarray of shape (n_shapes, n_vertices, 3)
+    weights : ndarray of shape (n_frames, n_shapes)
+
+    Returns
+    -------
+    rest : ndarray of shape (n_vertices, 3)
+        ``rest + sum_i lo_i shapes_i``.
+    shapes : ndarray of shape (n_shapes, n_vertices, 3)
+        ``shapes_i (hi_i - lo_i)`` (unscaled for a weight that holds still).
+    weights : ndarray of shape (n_frames, n_shapes)
+        ``(weights_i - lo_i) / (hi_i - lo_i)``, 0 where ``hi_i == lo_i``.
+    ranges : ndarray of shape (n_shapes, 2)
+        ``(lo_i, hi_i)``, the range of each weight over the frames.
+    """
+    lo, hi = (weights.min(axis=0), weights.max(axis=0)) if len(weights) else np.zeros((2, weights.shape[1]))
+    span = np.where(hi > lo, hi - lo, 1.0)
+    return (rest + np.einsum("k,kvc->vc", lo, shapes), shapes * span[:, None, None], (weights - lo) / span,
+            np.stack([lo, hi], axis=1))
+
+
+def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names, ranges) -> None:
     Gf, _, _, UsdGeom, UsdSkel, Vt = pxr()
     faces = np.asarray(faces, dtype=np.int32)
     counts = np.full(len(faces), faces.shape[1], dtype=np.int32)
@@ -106,9 +135,10 @@ def _define_mesh(stage, points, faces, normals, shapes, weights, shape_names) ->
     ext.Set(Vt.Vec3fArray([Gf.Vec3f(*map(float, points.min(0) - reach)), Gf.Vec3f(*map(float, points.max(0) + reach))]))
     names = list(shape_names) if shape_names is not None else [f"C{i + 1}" for i in range(len(shapes))]
     targets = []
-    for name, offsets in zip(names, shapes):
+    for name, offsets, (lo, hi) in zip(names, shapes, ranges):
         shape = UsdSkel.BlendShape.Define(stage, f"{FACE}/{name}")
         shape.CreateOffsetsAttr(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(offsets, dtype=np.float32)))
+        shape.GetPrim().SetCustomDataByKey(RANGE_KEY, Gf.Vec2d(float(lo), float(hi)))
         targets.append(shape.GetPath())
     skel = UsdSkel.Skeleton.Define(stage, f"{ROOT}/Skeleton")
     skel.CreateJointsAttr(Vt.TokenArray(["Head"]))
