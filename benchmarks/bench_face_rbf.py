@@ -17,7 +17,10 @@ ridge were chosen looking at them too) and twelve seeded random mixes of 3 to
 5 shapes (never looked at while choosing anything). Targets of issue 14: jaw
 opening at most 0.5 of the baseline, the average over expressions at most
 0.6, beyond the markers (the rest of the head) no worse, the upper lip at
-most 20 % of the lower under a jaw opening.
+most 20 % of the lower under a jaw opening. Last, with the synthetic takes'
+0.3 mm of marker noise: the noise each map puts on the vertices, and the
+ratios again (noise-free targets; every map is exact at the markers, so it
+passes the noise on).
 
 Run: python benchmarks/bench_face_rbf.py [--repeat N]
 """
@@ -93,6 +96,30 @@ def main() -> None:
               f"{_met(mean['mixes'][1], 0.6)}; upper/lower lip "
               f"{lips[2]:.2f} (open {lips[1]:.2f}, baseline {lips[0]:.2f}, truth {lip_ratio(face, jaw):.2f}; <= 0.2)")
         summary.append((lay, ratios["jaw open"], mean))
+    noisy = []
+    rng = np.random.default_rng(5)
+    n_narrow = face.narrow_face_vertex_count
+    for lay, markers in marker_layouts(face).items():
+        maps = {"baseline": rbf.euclidean_rbf_weights(v[markers], v),
+                "open": rbf.opening_aware_weights(v, quads, markers, model=model),
+                "shapes": rbf.opening_aware_weights(v, quads, markers, model=model, prior=prior)}
+        noise = rng.normal(scale=0.03, size=(len(markers), 3))
+        spread = [np.linalg.norm(w[:n_narrow] @ noise, axis=1).mean() for w in maps.values()]
+        ratios = []
+        for wt in (*named.values(), *mixes.values()):
+            truth = face.deform(wt)
+            x = truth[markers] + rng.normal(scale=0.03, size=(len(markers), 3))
+            e = [np.linalg.norm(v + w @ (x - v[markers]) - truth, axis=1)[:n_narrow].mean() for w in maps.values()]
+            ratios.append([e[1] / e[0], e[2] / e[0]])
+        ratios = np.array(ratios)
+        noisy.append((lay, spread, ratios[0], ratios[:len(ISSUE_EXPRESSIONS)].mean(0), ratios[:len(named)].mean(0),
+                      ratios[len(named):].mean(0)))
+    print("\nwith 0.3 mm marker noise: mean vertex noise (cm) baseline / open / shapes; ratios open / shapes")
+    print(f"  {'layout':24} {'vertex noise':>20} {'jaw':>10} {'four':>10} {'eight':>10} {'12 mixes':>10}")
+    for lay, spread, *cells in noisy:
+        print(f"  {lay:24} {' / '.join(f'{x:.4f}' for x in spread):>20} "
+              + " ".join(f"{c[0]:4.2f}/{c[1]:4.2f}".rjust(10) for c in cells))
+
     print("\nratio to the baseline: open / shapes / held (the expression's shapes out of the prior)")
     print(f"  {'layout':24} {'jaw':>16} {'four':>16} {'eight':>16} {'ten held out':>16} {'12 random mixes':>16}")
     for lay, jaw_r, mean in summary:

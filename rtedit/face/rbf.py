@@ -396,9 +396,11 @@ def opening_aware_weights(vertices, faces, marker_vertices, *, model: SurfaceMod
     w[mk] = np.eye(len(mk))  # exact to the last bit (it is already, to round-off)
     if prior is not None:
         rows = np.flatnonzero(prior.blend > 0)
-        shaped = prior.weights(mk)
+        at = np.union1d(rows, mk)
+        shaped = prior.weights(mk, at)
         # W_open interpolates what W_shapes leaves at the markers: exact there and for affine motion still.
-        w[rows] += prior.blend[rows, None] * (shaped[rows] - w[rows] @ shaped[mk])
+        w[rows] += prior.blend[rows, None] * (shaped[np.searchsorted(at, rows)]
+                                              - w[rows] @ shaped[np.searchsorted(at, mk)])
         w[mk] = np.eye(len(mk))
     return w
 

@@ -89,8 +89,9 @@ class ShapePrior:
         return cls(face.vertices, face.triangles, face.expression_deltas,
                    region=np.arange(face.narrow_face_vertex_count), **kw)
 
-    def weights(self, marker_vertices) -> np.ndarray:
-        """``W_shapes`` (n_vertices, n_markers) for markers on ``marker_vertices``.
+    def weights(self, marker_vertices, rows=None) -> np.ndarray:
+        """``W_shapes`` (len(rows), n_markers) for markers on ``marker_vertices``, at the vertices ``rows``
+        (default all).
 
         Exact for affine motion of the markers; not exact at them (the ridge).
         """
@@ -102,5 +103,7 @@ class ShapePrior:
             raise MotionError("no expression shape moves any marker: the shape prior has nothing to say")
         s = _affine_system(c + self.ridge * scale * np.eye(len(mk)), self.vertices[mk])
         m = len(mk)
-        cross = self.basis @ gm.T * np.exp(-(_distances(self.vertices, self.vertices[mk]) / self.taper) ** 2)
-        return cross @ s[:m] + s[m] + self.vertices @ s[m + 1:]
+        at = self.vertices if rows is None else self.vertices[rows]
+        basis = self.basis if rows is None else self.basis[rows]
+        cross = basis @ gm.T * np.exp(-(_distances(at, self.vertices[mk]) / self.taper) ** 2)
+        return cross @ s[:m] + s[m] + at @ s[m + 1:]
