@@ -252,6 +252,25 @@ def test_info_prints_the_units_and_units_sets_them(mocap):
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown unit 'furlongs'" in r.stderr
 
 
+@pytest.mark.parametrize("units", ["1e400 m", "1e-9 m", "2e6 m", "0 cm", "furlongs"])
+def test_units_beyond_a_sane_length_are_a_usage_error_naming_the_option(mocap, tmp_path, units):
+    clip = str(clip_path(mocap, "cmu/09_01.bvh"))
+    out = tmp_path / "out.usda"
+    for args in (("info", clip), ("edit", clip, "--scale", "1:1.5", "-o", str(out))):
+        r = _cli(*args, "--units", units)
+        assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stdout + r.stderr
+        assert r.stderr.startswith(f"rtedit: error: --units: ") and "inf" not in r.stderr, r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_stage_whose_metres_per_unit_is_no_length_is_one_line(tmp_path):
+    bad = tmp_path / "inf.usda"
+    bad.write_text('#usda 1.0\n(\n  metersPerUnit = inf\n)\ndef Points "P" {\n  point3f[] points = [(0,0,0)]\n}\n')
+    r = _cli("info", str(bad))
+    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert r.stderr.startswith(f"rtedit: error: {bad}: metersPerUnit inf is not a length of 1e-06 to 1e+06 m")
+
+
 @pytest.mark.parametrize("command", ["edit", "decompose"])
 def test_without_usd_core_a_usd_output_is_refused_before_any_work(mocap, tmp_path, command):
     walk, run = (str(clip_path(mocap, f"cmu/{name}.bvh")) for name in ("09_01", "35_01"))

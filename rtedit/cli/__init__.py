@@ -57,7 +57,7 @@ def _units(args):
     try:
         return stated_units(None if units is None else check_units(units))
     except MotionError as e:
-        raise UsageError(str(e)) from None
+        raise UsageError(f"--units: {e}") from None
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rtedit.errors import FileFormatError, OutputPathError
-from rtedit.motion.units import METRES, UNKNOWN, guess_units, meters_per_unit
+from rtedit.errors import FileFormatError, MotionError, OutputPathError
+from rtedit.motion.units import A_LENGTH, METRES, UNKNOWN, guess_units, is_length, meters_per_unit
 
 SUFFIXES = (".usd", ".usda", ".usdc")
 ROOT = "/Root"
@@ -167,9 +167,18 @@ def stage_rate(stage, times=()) -> float:
 
 
 def stage_meters(stage) -> float:
-    """The stage's ``metersPerUnit`` (USD's fallback, 0.01, when unset)."""
+    """The stage's ``metersPerUnit`` (USD's fallback, 0.01, when unset).
+
+    Raises
+    ------
+    MotionError
+        When it is no length rtedit takes (:func:`rtedit.motion.units.is_length`).
+    """
     _, _, _, UsdGeom, _, _ = pxr()
-    return float(UsdGeom.GetStageMetersPerUnit(stage))
+    metres = float(UsdGeom.GetStageMetersPerUnit(stage))
+    if not is_length(metres):
+        raise MotionError(f"metersPerUnit {metres:g} is not {A_LENGTH}")
+    return metres
 
 
 def to_rtedit(stage, prim, time) -> np.ndarray:

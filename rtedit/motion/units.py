@@ -18,6 +18,8 @@ METRES = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
 # joint, not the top of the skull): CMU 26.9 units of 2.54/45 m = 1.52 m, Bandai 135 cm.
 BODY_HEIGHT_M = 1.53
 BODY_HEIGHT_RANGE_M = (1.1, 2.1)  # a named unit that puts the body in this range is taken as it is
+LENGTH_RANGE_M = (1e-6, 1e6)  # a unit beyond these is a typing slip (and 1e400 is inf)
+A_LENGTH = f"a length of {LENGTH_RANGE_M[0]:g} to {LENGTH_RANGE_M[1]:g} m"
 _UNIT = re.compile(r"^\s*(?:(\d+(?:\.\d*)?(?:e[-+]?\d+)?)\s*)?([a-z]+)\s*$", re.IGNORECASE)
 
 
@@ -27,7 +29,7 @@ def meters_per_unit(units: str) -> float | None:
     Raises
     ------
     MotionError
-        For a string that names no unit.
+        For a string that names no unit, or a unit not in :data:`LENGTH_RANGE_M`.
     """
     if units == UNKNOWN:
         return None
@@ -35,9 +37,16 @@ def meters_per_unit(units: str) -> float | None:
     if not m or m.group(2).lower() not in METRES:
         raise MotionError(f"unknown unit {units!r}: give m, cm, mm, in, ft or a multiple such as '5.6 cm'")
     factor = float(m.group(1)) if m.group(1) else 1.0
-    if not factor > 0:
-        raise MotionError(f"unit {units!r} must be a positive length")
-    return factor * METRES[m.group(2).lower()]
+    metres = factor * METRES[m.group(2).lower()]
+    if not is_length(metres):
+        raise MotionError(f"unit {units!r} must be {A_LENGTH}")
+    return metres
+
+
+def is_length(metres: float) -> bool:
+    """Whether a unit of ``metres`` is one rtedit takes: finite, in :data:`LENGTH_RANGE_M`."""
+    lo, hi = LENGTH_RANGE_M
+    return bool(lo <= metres <= hi)  # False for nan; inf is beyond hi
 
 
 def check_units(units: str) -> str:
