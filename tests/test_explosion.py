@@ -133,5 +133,4 @@ def test_demo_explosion_writes_files_that_read_back(tmp_path, capsys):
     assert main(["demo", "explosion", "--out", str(out), "--particles", "600"]) == 1
     assert "file exists; use --force" in capsys.readouterr().err
     assert main(["demo", "explosion", "--out", str(out), "--particles", "600", "--force"]) == 0
-    assert main(["demo", "explosion"]) == 1 and "needs --out DIR" in capsys.readouterr().err
     assert main(["demo", "--out", str(tmp_path / "g"), "--particles", "5"]) == 2

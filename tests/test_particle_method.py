@@ -260,6 +260,10 @@ def test_particles_that_do_not_correspond_are_refused(files, tmp_path, capsys):
     assert main(["decompose", files["weak"], str(tmp_path / "other_ids.npz")]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "has no particle with id 0" in err[0] and "do not correspond" in err[0]
+    save(explosion(N, seed=5, buoyancy=220.0), str(tmp_path / "seed5.npz"))  # the same ids, another seed
+    assert main(["transfer", files["weak"], str(tmp_path / "seed5.npz"), "-o", str(tmp_path / "y.npz")]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "seed5.npz's particles are born elsewhere than weak.npz's" in err[0], err
 
 
 def test_particles_in_another_order_join_by_id(files, tmp_path):

@@ -44,7 +44,7 @@ def corresponding(base: PointMotion, other: PointMotion, name: str, base_name: s
                   what: str = "the explosions cannot be joined") -> PointMotion:
     """``other`` with its particles in ``base``'s order (matched by id); one line saying why when they do not match."""
     if np.array_equal(other.ids, base.ids):
-        return other
+        return _born_alike(other, base, name, base_name, what)
     if other.n_points != base.n_points:
         raise MotionError(f"{name} has {other.n_points} particles, {base_name} {base.n_points}: these particles do "
                           f"not correspond, so {what} ({REGISTRATION})")
@@ -59,7 +59,34 @@ def corresponding(base: PointMotion, other: PointMotion, name: str, base_name: s
                           f"{base.n_points} ids differ): these particles do not correspond, so {what} "
                           f"({REGISTRATION})")
     idx = order[where]
-    return _taken(other, idx, base)
+    return _born_alike(_taken(other, idx, base), base, name, base_name, what)
+
+
+BIRTH_TOLERANCE = 0.05
+"""How far apart (median, as a share of the base's spread of birth places) particles of one id may be born."""
+
+
+def _birth_places(motion: PointMotion) -> np.ndarray:
+    """(n_particles, 3): where each particle is in the first frame it exists in."""
+    birth, _ = motion.lifetimes()
+    return motion.positions[np.maximum(birth, 0), np.arange(motion.n_points)]
+
+
+def _born_alike(other: PointMotion, base: PointMotion, name: str, base_name: str, what: str) -> PointMotion:
+    """``other`` when its particles are born where ``base``'s of the same ids are (one emitter and seed);
+    ids alone do not make particles correspond (two seeds number their particles alike)."""
+    here, there = _birth_places(base), _birth_places(other)
+    ok = np.isfinite(here).all(axis=1) & np.isfinite(there).all(axis=1)
+    if not ok.any():
+        return other
+    spread = float(np.linalg.norm(here[ok].std(axis=0)))
+    apart = float(np.median(np.linalg.norm(here[ok] - there[ok], axis=1)))
+    if apart > BIRTH_TOLERANCE * max(spread, 1e-12):
+        raise MotionError(f"{name}'s particles are born elsewhere than {base_name}'s of the same ids (a median "
+                          f"{apart:.3g} apart, {100 * apart / spread:.0f} % of the spread of their birth places): "
+                          f"another emitter or seed, so these particles do not correspond and {what} "
+                          f"({REGISTRATION})")
+    return other
 
 
 def _taken(motion: PointMotion, idx: np.ndarray, base: PointMotion) -> PointMotion:
