@@ -10,6 +10,7 @@ import json
 import pytest
 
 from batch_runs import rtedit
+from rtedit.motion.units import meters_per_unit
 
 BROKEN = {"cut.bvh": ("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n", ":5:1: expected a number (OFFSET z)"),
           "garbage.bvh": ("not a bvh at all\n", ":1:1: expected 'HIERARCHY', found 'not'")}
@@ -56,6 +57,27 @@ def test_rows_hold_what_rtedit_info_says_and_the_file_hash(mocap, table):
         assert set(row["roles"].split()) == set(info["roles"])
         assert {"pelvis", "head", "left_knee", "right_ankle"} <= set(row["roles"].split())
         assert row["trunk_lean"] is not None and 0 <= row["knee_flexion"] < 90
+        assert row["units"] == info["units"]
+        assert row["height"] == pytest.approx(info["height"])
+        assert row["height_m"] == pytest.approx(info["height"] * meters_per_unit(info["units"]))
+        assert row["root_speed_m_s"] == pytest.approx(row["root_speed"] * meters_per_unit(info["units"]))
+
+
+def test_the_root_speed_is_the_pelvis_s_on_a_rig_with_a_ground_root(mocap, table):
+    from rtedit.io import load
+    from rtedit.motion.kinematics import positions
+    _, rows, _ = table
+    bandai = sorted((mocap / "bandai").glob("*.bvh"))
+    assert len(bandai) == 30
+    for path in bandai:
+        row = rows[str(path)]
+        assert row["units"] == "cm" and row["height_m"] == pytest.approx(row["height"] / 100)
+        motion = load(path)
+        hips = positions(motion)[:, motion.skeleton.names.index("Hips"), [0, 2]]  # below the still joint_Root
+        net = float((hips[-1] - hips[0]).dot(hips[-1] - hips[0]) ** 0.5 / motion.duration) / 100
+        # the mean speed along the path is at least the net speed and, for a walk or a run, under 8 m/s
+        assert net - 0.01 <= row["root_speed_m_s"] < 8, (path.name, row["root_speed_m_s"], net)
+        assert row["root_speed_m_s"] > (1.0 if "_run_" in path.name else 0.4), (path.name, row["root_speed_m_s"])
 
 
 def test_figures_of_a_built_in_gait_are_its_known_ones(tmp_path):

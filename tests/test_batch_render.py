@@ -49,6 +49,17 @@ def test_one_preview_per_clip_and_an_index_that_links_them(rendered):
     assert manifest_entries(out)["broken.bvh"]["status"] == "failed"
 
 
+def test_the_contact_sheet_shows_height_and_speed_in_metres(rendered):
+    root, _ = rendered
+    page = (root / "out" / "index.html").read_text()
+    done = [e for e in manifest_entries(root / "out").values() if e["status"] == "done"]
+    assert len(done) == 6
+    for e in done:
+        assert 1.1 < e.get("height_m", 0) < 2.1 and 0.3 < e["root_speed_m_s"] < 8, e
+        assert (f"<dt>height m</dt><dd>{e['height_m']:.2f}</dd>" in page
+                and f"<dt>speed m/s</dt><dd>{e['root_speed_m_s']:.2f}</dd>" in page), e["clip"]
+
+
 def test_the_contact_sheet_loads_in_chromium_with_every_preview_shown(rendered):
     require(shutil.which("chromium") is not None, f"{CHROMIUM} is not installed (apt-get install chromium)")
     root, _ = rendered

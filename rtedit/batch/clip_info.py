@@ -6,9 +6,11 @@ import numpy as np
 
 from rtedit.errors import RteditError
 
-COLUMNS = ("path", "sha256", "kind", "frames", "fps", "duration", "joints", "roles", "height", "trunk_lean",
-           "knee_flexion", "root_speed", "problems", "error")
-"""The table's columns, in order; angles in degrees, height in file units, root speed in file units per second."""
+COLUMNS = ("path", "sha256", "kind", "frames", "fps", "duration", "joints", "roles", "units", "height", "height_m",
+           "trunk_lean", "knee_flexion", "root_speed", "root_speed_m_s", "problems", "error")
+"""The table's columns, in order; angles in degrees, ``height`` in file units (``units``, as ``rtedit info``
+gives it) and ``height_m`` in metres, ``root_speed`` in file units per second and ``root_speed_m_s`` in metres
+per second (the metres empty when the units are unknown)."""
 
 
 def error_text(path: str, error: BaseException) -> str:
@@ -20,17 +22,22 @@ def error_text(path: str, error: BaseException) -> str:
 
 
 def motion_figures(motion) -> dict:
-    """Body height, mean trunk lean and knee flexion (degrees) and mean horizontal root speed (units/s)
-    of a skeletal motion, a leading reference pose left out; a figure its roles cannot give is None."""
+    """Body height, mean trunk lean and knee flexion (degrees) and the mean horizontal speed of the body's
+    path (the pelvis's, :func:`~rtedit.motion.kinematics.body_path`) of a skeletal motion, in file units and
+    in metres, a leading reference pose left out; a figure its roles or units cannot give is None."""
     from rtedit.edit.transfer import posture
     from rtedit.motion.checks import leading_rest_pose
-    from rtedit.motion.kinematics import body_height, positions
+    from rtedit.motion.kinematics import body_height, body_path, positions
+    from rtedit.motion.units import meters_per_unit
     if motion.n_frames > 2 and leading_rest_pose(motion):
         motion = motion.frames(1, None)
     p = positions(motion)
-    step = np.linalg.norm(np.diff(p[:, 0, [0, 2]], axis=0), axis=-1)
-    out = {"height": float(body_height(motion.skeleton, p)),
+    step = np.linalg.norm(np.diff(body_path(motion)[:, [0, 2]], axis=0), axis=-1)
+    out = {"units": motion.units, "height": float(body_height(motion.skeleton, p)),
            "root_speed": float(step.mean() * motion.fps) if step.size else 0.0}
+    metres = meters_per_unit(motion.units)
+    out.update(height_m=None if metres is None else out["height"] * metres,
+               root_speed_m_s=None if metres is None else out["root_speed"] * metres)
     try:
         out.update(posture(p, motion.skeleton))
     except RteditError:

@@ -9,8 +9,8 @@ from pathlib import Path
 from rtedit.io.safe_write import write_text
 
 FIGURES = (("frames", "frames", "{:d}"), ("fps", "fps", "{:g}"), ("duration", "seconds", "{:.2f}"),
-           ("joints", "joints", "{:d}"), ("height", "height", "{:.1f}"), ("trunk_lean", "lean °", "{:.1f}"),
-           ("knee_flexion", "knee °", "{:.1f}"), ("root_speed", "speed /s", "{:.1f}"))
+           ("joints", "joints", "{:d}"), ("height_m", "height m", "{:.2f}"), ("trunk_lean", "lean °", "{:.1f}"),
+           ("knee_flexion", "knee °", "{:.1f}"), ("root_speed_m_s", "speed m/s", "{:.2f}"))
 
 STYLE = """
 body { font: 13px system-ui, sans-serif; margin: 16px; background: #f4f4f4; color: #222; }
