@@ -3,6 +3,7 @@ safe when a worker is killed or the user presses Ctrl+C, roles across skeletons.
 
 from __future__ import annotations
 
+import csv
 import os
 import shutil
 import signal
@@ -195,7 +196,8 @@ def test_outputs_that_collide_or_replace_inputs_are_refused_before_any_work(libr
     assert not (tmp_path / "o").exists()
     proc = rtedit("batch", "transfer", library / "lib", "--style", library / "sneak.bvh", "-o", library / "lib",
                   check=False)
-    assert proc.returncode == 1 and "would replace an input" in proc.stderr and "Traceback" not in proc.stderr
+    assert proc.returncode == 1 and "the output folder is inside the input folder" in proc.stderr
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     proc = rtedit("batch", "transfer", library / "lib", "--style", tmp_path / "none.bvh", "-o", tmp_path / "o",
                   check=False)
     assert proc.returncode == 1 and proc.stderr.count("\n") == 1 and "none.bvh" in proc.stderr
@@ -224,6 +226,9 @@ def test_a_style_learned_on_one_skeleton_goes_to_clips_of_another_through_the_ro
     entries = manifest_entries(out)
     for failed in ("stick.bvh", "face.c3d"):
         assert entries[failed]["status"] == "failed" and not (out / failed).exists()
+    with open(out / "summary.csv", newline="") as f:
+        outputs = {row["clip"]: row["output"] for row in csv.DictReader(f)}
+    assert outputs == {"face.c3d": "", "stick.bvh": "", bandai.name: str(out / bandai.name)}
     single_runs([["transfer", lib / bandai.name, style, "--style-neutral", neutral, "-o", tmp_path / "single.bvh"]],
                 tmp_path)
     assert difference_in_heights(tmp_path / "single.bvh", out / bandai.name) < TOLERANCE

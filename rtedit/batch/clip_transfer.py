@@ -81,7 +81,7 @@ def transfer_clip(path: str, output: str, source: StyleSource, settings: Setting
     from rtedit.io import save
     from rtedit.motion.motion import Motion
     start = time.perf_counter()
-    row = {"seed": settings.decomposition.seed, "output": str(output)}
+    row = {"seed": settings.decomposition.seed}
     inputs = (path,) + source.files
     try:
         data = pipeline.load_inputs(inputs)
@@ -98,7 +98,7 @@ def transfer_clip(path: str, output: str, source: StyleSource, settings: Setting
     except (RteditError, ValueError, ArithmeticError, MemoryError, OSError) as e:
         return row | {"error": error_text(path, e), "seconds": time.perf_counter() - start}
     s = result.summary()
-    row.update(components=s["components"], seconds=time.perf_counter() - start,
+    row.update(components=s["components"], seconds=time.perf_counter() - start, output=str(output),
                output_sha256=file_sha256(output))
     for key in ("trunk_lean", "knee_flexion"):
         row[f"{key}_before"], row[f"{key}_after"] = s["base"][key], s["result"][key]

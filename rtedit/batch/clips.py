@@ -1,9 +1,12 @@
 """The clips of a library: found from files, folders and glob patterns, chosen by name, given outputs and seeds.
 
-A clip is named by its path relative to the inputs' common folder (``rel``):
-that name chooses it (``--include``/``--exclude``), seeds it and places its
-output, so results do not depend on where the library lies, in which order
-its clips run or on how many workers run them.
+A clip is named by its path below the folder of the input it was found by
+(``rel``): a folder, a file's own folder, a glob pattern's fixed folder. With
+inputs in several folders, none inside another, the name starts with that
+folder's own name (``lib/walk/walk_0001.bvh``, ``cmu/35_01.bvh``). That name
+chooses it (``--include``/``--exclude``), seeds it and places its output, so
+results do not depend on where the library lies, in which order its clips
+run or on how many workers run them.
 """
 
 from __future__ import annotations
@@ -31,11 +34,15 @@ class Clip:
     path : str
         As found (what messages show).
     rel : str
-        Relative to the inputs' common folder, with ``/`` separators.
+        Its name: the path below its input's folder, with ``/`` separators (see the module).
+    folder : str or None
+        The outermost input folder it lies in (a folder or a glob pattern's fixed folder, resolved);
+        ``None`` for a file named as itself and in no input folder.
     """
 
     path: str
     rel: str
+    folder: str | None = None
 
 
 def _motion_files(folder: Path) -> list[Path]:
@@ -48,21 +55,39 @@ def _motion_files(folder: Path) -> list[Path]:
     return out
 
 
-def _expand(item: str) -> list[Path]:
+def _fixed_folder(pattern: str) -> Path:
+    """The folder of a glob pattern before its first component with a wildcard."""
+    parts = Path(pattern).parts
+    fixed = next(i for i, part in enumerate(parts) if glob.has_magic(part))
+    return Path(*parts[:fixed]) if fixed else Path(".")
+
+
+def _expand(item: str) -> tuple[Path | None, list[Path]]:
+    """(the input folder, or ``None`` for a file, and the motion files ``item`` names)."""
     path = Path(item)
     if path.is_dir():
-        return _motion_files(path)
+        return path, _motion_files(path)
     if path.is_file():
-        return [path]
+        return None, [path]
     if glob.has_magic(item):
         hits = sorted(Path(p) for p in glob.glob(item, recursive=True))
-        return [p for h in hits for p in (_motion_files(h) if h.is_dir() else [h])]
+        return _fixed_folder(item), [p for h in hits for p in (_motion_files(h) if h.is_dir() else [h])]
     raise RteditError(f"{item}: no such file or folder")
 
 
 def _matches(rel: str, pattern: str) -> bool:
     """``pattern`` against the clip's name or its path inside the library."""
     return fnmatch.fnmatch(Path(rel).name, pattern) or fnmatch.fnmatch(rel, pattern)
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    """Whether resolved ``path`` is ``folder`` or below it."""
+    return path == folder or folder in path.parents
+
+
+def _outermost(folders: set) -> list[Path]:
+    """The folders that lie in none of the others."""
+    return sorted(f for f in folders if not any(o != f and _inside(f, o) for o in folders))
 
 
 def find_clips(inputs, include=(), exclude=()) -> list[Clip]:
@@ -75,15 +100,27 @@ def find_clips(inputs, include=(), exclude=()) -> list[Clip]:
     RteditError
         For an input that names nothing, or when no clip is left.
     """
-    found: dict[Path, Path] = {}
+    found: dict[Path, Path] = {}  # resolved -> as found
+    folders, files = set(), set()  # input folders; files named as themselves
     for item in inputs:
-        for p in _expand(str(item)):
+        folder, paths = _expand(str(item))
+        if folder is None:
+            files.update(p.resolve() for p in paths)
+        else:
+            folders.add(folder.resolve())
+        for p in paths:
             found.setdefault(p.resolve(), p)
     if not found:
         raise RteditError(f"no motion files in {', '.join(map(str, inputs))}")
-    root = common_folder(list(found))
-    clips = sorted((Clip(str(p), real.relative_to(root).as_posix()) for real, p in found.items()),
-                   key=lambda c: c.rel)
+    folders = _outermost(folders)
+    bases = _outermost(set(folders) | {f.parent for f in files})
+    clips = []
+    for real, p in found.items():
+        base = next(b for b in bases if _inside(real.parent, b))
+        rel = real.relative_to(base).as_posix()
+        folder = next((str(f) for f in folders if _inside(real.parent, f)), None)
+        clips.append(Clip(str(p), rel if len(bases) == 1 else f"{base.name}/{rel}", folder))
+    clips.sort(key=lambda c: c.rel)
     clips = [c for c in clips if (not include or any(_matches(c.rel, pat) for pat in include))
              and not any(_matches(c.rel, pat) for pat in exclude)]
     if not clips:
@@ -91,9 +128,23 @@ def find_clips(inputs, include=(), exclude=()) -> list[Clip]:
     return clips
 
 
-def common_folder(paths: list[Path]) -> Path:
-    """The deepest folder holding every one of ``paths`` (resolved)."""
-    return Path(os.path.commonpath([p.parent for p in paths]))
+def check_apart(clips: list[Clip], outdir: Path) -> None:
+    """Refuse an output folder that is, or lies in, an input folder, or that holds an input: its outputs,
+    summary and manifest would join the library the next batch reads.
+
+    Raises
+    ------
+    RteditError
+    """
+    out = Path(outdir).resolve()
+    for folder in sorted({c.folder for c in clips if c.folder}):
+        if _inside(out, Path(folder)):
+            raise RteditError(f"{outdir}: the output folder is inside the input folder {folder}; its outputs "
+                              "would join the library (choose a folder outside it)")
+    for c in clips:
+        if _inside(Path(c.path).resolve(), out):
+            raise RteditError(f"{outdir}: the output folder holds the input {c.path}; its outputs would join "
+                              "the library (choose a folder outside it)")
 
 
 def output_paths(clips: list[Clip], outdir: Path, suffix: str | None = None) -> list[Path]:
@@ -102,21 +153,19 @@ def output_paths(clips: list[Clip], outdir: Path, suffix: str | None = None) -> 
     Raises
     ------
     RteditError
-        Before any work, when two clips would write the same output (``walk.bvh`` and
-        ``walk.npz`` with one suffix, or names that differ only in case) or an output
-        would replace an input.
+        Before any work, when the output folder is not apart from the inputs (:func:`check_apart`) or two
+        clips would write the same output (``walk.bvh`` and ``walk.npz`` with one suffix, or names that
+        differ only in case).
     """
+    check_apart(clips, outdir)
     seen: dict[str, Clip] = {}
     outs = []
-    inputs = {Path(c.path).resolve() for c in clips}
     for c in clips:
         rel = Path(c.rel) if suffix is None else Path(c.rel).with_suffix(suffix)
         out = (outdir / rel).resolve()
         key = str(out).lower()
         if key in seen:
             raise RteditError(f"{seen[key].path} and {c.path} would both write {out}: exclude one or rename it")
-        if out in inputs:
-            raise RteditError(f"{c.path}: its output {out} would replace an input; choose another output folder")
         seen[key] = c
         outs.append(out)
     return outs

@@ -58,11 +58,6 @@ class Manifest:
                 and e.get("settings") == self.key and output.is_file()
                 and file_sha256(output) == e.get("output_sha256"))
 
-    def knows(self, output: Path) -> bool:
-        """Whether ``output`` is a file an earlier run of this folder wrote."""
-        out = str(output)
-        return any(e.get("output") == out for e in self.entries.values())
-
     def _append(self, entry: dict) -> None:
         if self._file is None:
             self._file = open(self.path, "a", encoding="utf-8")

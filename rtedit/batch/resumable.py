@@ -91,7 +91,7 @@ def run(client, task: Callable, args: Callable, clips: list, outputs: list, outd
     try:
         for job, result in engine.stream(client, task, jobs, args):
             if isinstance(result, engine.Failure):
-                result = {"output": str(job.output), "error": f"{job.clip.path}: {result.error}"}
+                result = {"error": f"{job.clip.path}: {result.error}"}
             manifest.record(job.clip.rel, job.sha256, result)
             bar.step(bool(result.get("error")))
     except KeyboardInterrupt:
