@@ -288,7 +288,6 @@ def test_without_usd_core_a_usd_output_is_refused_before_any_work(mocap, tmp_pat
 
 
 BAD_USD = {
-    "syntax.usda": ('#usda 1.0\ndef Xform "A" {\n  double3 xformOp:translate = (1, 2\n', "USD cannot read it"),
     "empty.usda": ("#usda 1.0\n", "holds no skeleton, point cloud or mesh rtedit reads"),
     "order.usda": ('#usda 1.0\ndef Skeleton "S" {\n  uniform token[] joints = ["A/B", "A"]\n}\n',
                    "skeleton /S is not one USD can pose"),
@@ -320,6 +319,18 @@ def test_a_bad_usd_file_is_one_line(tmp_path, name):
     r = _cli("info", str(bad))
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
     assert r.stderr.startswith(f"rtedit: error: {bad}: {what}"), r.stderr
+
+
+@pytest.mark.parametrize("relative", [True, False])
+def test_a_usda_syntax_error_gives_its_line_and_column(tmp_path, relative):
+    bad = tmp_path / "syn.usda"
+    bad.write_text('#usda 1.0\ndef Xform "A" {\n}\nxformOp:translate = (1, 2)\n')
+    name = "syn.usda" if relative else str(bad)
+    r = subprocess.run([sys.executable, "-m", "rtedit", "info", name], capture_output=True, text=True, timeout=60,
+                       check=False, cwd=tmp_path)
+    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert r.stderr.startswith(f"rtedit: error: {name}:4:1: USD cannot read it: parse error"), r.stderr
+    assert "::" not in r.stderr and "Failed to open layer" not in r.stderr, r.stderr
 
 
 def test_a_truncated_usdc_is_one_line(tmp_path):

@@ -123,7 +123,7 @@ def reading(path):
         try:
             yield
         except Tf.ErrorException as e:
-            raise FileFormatError(f"USD cannot read it: {usd_message(str(e))}", path) from None
+            raise usd_error(str(e), path) from None
 
 
 def open_stage(path: str):
@@ -136,11 +136,31 @@ def open_stage(path: str):
     return stage
 
 
+def usd_error(text: str, path) -> FileFormatError:
+    """USD's errors about the file at ``path`` as one line: the words of its first error (``Error in 'fn'
+    at line N in file F : 'words'``, without the C++ place), at the line and column USD gives
+    (``F:4:1: parse error ...``) when it names a place in this file."""
+    words = usd_message(text)
+    place = re.match(r"^(.*?):(\d+):(\d+): (.*)$", words, flags=re.DOTALL)
+    if place and _same_file(place.group(1), path):
+        return FileFormatError(f"USD cannot read it: {place.group(4)}", path, int(place.group(2)),
+                               int(place.group(3)))
+    return FileFormatError(f"USD cannot read it: {words}", path)
+
+
 def usd_message(text: str) -> str:
-    """The words of USD's first error (``Error in 'fn' at line N in file F : 'words'``), without the C++ place."""
-    quoted = re.findall(r" : '(.*)'\s*$", text, flags=re.MULTILINE)
+    """The words of USD's first error, on one line, C++ names without their namespaces."""
+    quoted = re.findall(r" : '(.*?)'\s*(?=\n\s*Error in |\Z)", text, flags=re.DOTALL)
     words = quoted[0] if quoted else next((s.strip() for s in text.splitlines() if s.strip()), "unreadable")
-    return re.sub(r"^Failed verification: ' (.*) ' -- ", "", words).strip()
+    words = re.sub(r"^Failed verification: ' (.*) ' -- ", "", words, flags=re.DOTALL)
+    return " ".join(re.sub(r"\b(?:\w+::)+", "", words).split())
+
+
+def _same_file(named: str, path) -> bool:
+    try:
+        return os.path.samefile(named, path)
+    except OSError:
+        return False
 
 
 @contextlib.contextmanager
