@@ -69,10 +69,13 @@ def test_retarget_takes_another_faces_markers_in_mm(face):
 
 
 def test_an_obj_with_a_marker_map_is_the_default_rig(face, ict_obj):
+    """An OBJ holds no expression shapes: its rig is the default's map without the shape prior."""
     rig = FaceRig.from_obj(ict_obj / "face.obj", ict_obj / "markers.json")
     default = FaceRig.default()
     assert rig.marker_names == default.marker_names
     assert np.array_equal(rig.marker_vertices, default.marker_vertices)
+    assert np.abs(rig.weights - default.weights).max() > 1e-3  # the default knows the face's shapes
+    default = FaceRig(face.vertices, face.quads, default.marker_vertices, marker_names=default.marker_names)
     # The OBJ keeps 6 decimals of each vertex; the surface covariance is solved in single precision.
     assert np.abs(rig.weights - default.weights).max() < 1e-4
 

@@ -137,10 +137,12 @@ class FaceRig:
     method : ``"opening-aware"`` or ``"euclidean"``
         The map: :func:`rtedit.face.rbf.opening_aware_weights` or the
         baseline :func:`rtedit.face.rbf.euclidean_rbf_weights`.
+    prior : rtedit.face.shape_prior.ShapePrior, optional
+        The mesh's expression shapes, for the opening-aware map.
     """
 
     def __init__(self, vertices, faces, marker_vertices, *, marker_names=None, openings=None,
-                 method: str = "opening-aware"):
+                 method: str = "opening-aware", prior=None):
         v = np.asarray(vertices, dtype=np.float64)
         if v.ndim != 2 or v.shape[1] != 3 or not np.isfinite(v).all():
             raise MotionError(f"vertices must be finite with shape (n, 3), got {v.shape}")
@@ -160,7 +162,7 @@ class FaceRig:
         self.method = method
         if method == "opening-aware":
             self.model = rbf.SurfaceModel(v, faces, openings)
-            w = rbf.opening_aware_weights(v, faces, mk, model=self.model)
+            w = rbf.opening_aware_weights(v, faces, mk, model=self.model, prior=prior)
         else:
             self.model = None
             w = rbf.euclidean_rbf_weights(v[mk], v)
@@ -345,14 +347,18 @@ class FaceRig:
 @lru_cache(maxsize=1)
 def _default_rig() -> FaceRig:
     from rtedit.face.ict import load_default_face
+    from rtedit.face.shape_prior import ShapePrior
     from rtedit.face.layout import default_layout
     face, layout = load_default_face(), default_layout()
-    return FaceRig(face.vertices, face.quads, layout.vertices, marker_names=layout.names)
+    return FaceRig(face.vertices, face.quads, layout.vertices, marker_names=layout.names,
+                   prior=ShapePrior.of_face(face))
 
 
 @lru_cache(maxsize=1)
 def _landmarks_rig() -> FaceRig:
     from rtedit.face.ict import load_default_face
+    from rtedit.face.shape_prior import ShapePrior
     from rtedit.io.openface import LANDMARK_NAMES
     face = load_default_face()
-    return FaceRig(face.vertices, face.quads, face.landmarks_multipie68, marker_names=LANDMARK_NAMES)
+    return FaceRig(face.vertices, face.quads, face.landmarks_multipie68, marker_names=LANDMARK_NAMES,
+                   prior=ShapePrior.of_face(face))
