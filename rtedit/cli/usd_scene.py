@@ -9,7 +9,8 @@
 - ``--components`` on a face model: the mesh ``C`` (the mean) with one
   ``UsdSkelBlendShape`` per component, its per-vertex basis ``G_i = W (P A)_i``
   (:func:`rtedit.render.face_mesh.face_basis`), weighted by ``u_i(t)`` on every
-  frame: shape keys in Blender.
+  frame, rescaled so that every weight runs over 0..1 (:func:`rtedit.io.usd_mesh.slider_weights`):
+  shape keys in Blender.
 - ``--components`` on any other model: Eq. 3 / 8 (``E{x} + P A u`` masked to
   the component, or to a merged group), from the sources after the edits,
   written beside the result by :func:`rtedit.io.usd_files.save_usd_side_by_side`
