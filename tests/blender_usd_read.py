@@ -1,7 +1,10 @@
 """Run inside Blender's Python (the ``bpy`` package): import a USD file with Blender's own
 importer and print what came in, per frame, as JSON.
 
-Usage: python blender_usd_read.py OUT.json FILE.usd FIRST LAST
+Usage: python blender_usd_read.py OUT.json FILE.usd FIRST LAST [FPS]
+
+With FPS the scene's rate is set to it after the import (the README's
+workaround: Blender's importer leaves the scene at 24 fps).
 
 OUT.json holds the scene's frame range and rate after the import and, for
 frames FIRST..LAST: every armature's bone heads (world space), every mesh's
@@ -15,10 +18,12 @@ import sys
 import bpy
 
 
-def main(out: str, path: str, first: int, last: int) -> None:
+def main(out: str, path: str, first: int, last: int, fps: float | None = None) -> None:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     bpy.ops.wm.usd_import(filepath=path)
     scene = bpy.context.scene
+    if fps is not None:
+        scene.render.fps, scene.render.fps_base = round(fps), round(fps) / fps
     result = {"frame_start": scene.frame_start, "frame_end": scene.frame_end, "fps": scene.render.fps,
               "armatures": {}, "meshes": {}, "shape_keys": {}, "clouds": {}, "cloud_colours": {}}
     objects = list(scene.objects)
@@ -49,4 +54,4 @@ def main(out: str, path: str, first: int, last: int) -> None:
         json.dump(result, fh)
 
 
-main(sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
+main(sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), *map(float, sys.argv[5:6]))

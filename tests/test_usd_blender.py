@@ -45,9 +45,9 @@ def _blender(script: str, *args, timeout=120) -> str:
     return r.stdout + r.stderr
 
 
-def _imported(path: Path, n_frames: int, tmp_path: Path) -> dict:
+def _imported(path: Path, n_frames: int, tmp_path: Path, *fps) -> dict:
     out = tmp_path / (path.stem + ".json")
-    log = _blender("blender_usd_read.py", out, path, 0, n_frames - 1)
+    log = _blender("blender_usd_read.py", out, path, 0, n_frames - 1, *fps)
     assert "Invalid face data" not in log, log[-2000:]
     return json.loads(out.read_text())
 
@@ -106,6 +106,17 @@ def test_blender_reads_the_face_mesh_cache_every_frame(tmp_path):
     err = np.abs(np.array(mesh) - want).max(axis=(1, 2)) / size
     assert (got["frame_start"], got["frame_end"]) == (0, len(vertices) - 1) and _stage_rate(path) == 120
     assert err.max() < 1e-5, f"frame {err.argmax()}: {err.max():.3g} of the face's size"
+
+
+def test_setting_blenders_scene_rate_to_the_stages_keeps_every_frame(tmp_path):
+    """Blender's importer leaves the scene at 24 fps; the README's workaround, the scene's rate set to
+    the stage's ``timeCodesPerSecond`` after the import, plays it at its rate with the same frames."""
+    face, _, vertices = _face()
+    path = tmp_path / "face.usdc"
+    write_mesh_usd(path, vertices, face.quads, fps=120, units=face.units)
+    plain, at_rate = _imported(path, len(vertices), tmp_path), _imported(path, len(vertices), tmp_path, 120)
+    assert (plain["fps"], at_rate["fps"]) == (24, 120)  # the importer has no option for it (bpy 5.0.1)
+    assert plain["meshes"] == at_rate["meshes"] and at_rate["frame_end"] == len(vertices) - 1
 
 
 def test_blender_reads_components_as_animated_shape_keys(tmp_path):
