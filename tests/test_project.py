@@ -73,7 +73,7 @@ def test_transfer_project_replays_identically(inputs, tmp_path):
 
 
 def test_a_first_schema_project_still_opens(inputs, tmp_path):
-    from rtedit.edit.project import sha256
+    from rtedit.io.input_hash import input_sha256 as sha256
     path = tmp_path / "old.json"
     path.write_text(json.dumps({
         "schema": "rtedit-project/1",
@@ -134,3 +134,21 @@ def test_the_editor_session_opens_a_project_file_as_a_project(tmp_path, monkeypa
     assert second.state.weights[2] == 0.25 and second.names == ["walk", "sneak"]
     assert not second.open([str(tmp_path / "missing.json")]) and second.state.weights[2] == 0.25
     second.close()
+
+
+def test_a_project_of_a_ply_sequence_keeps_every_frames_hash(tmp_path):
+    from rtedit.io.ply_files import write_ply_sequence
+    from rtedit.synth.explosion import explosion
+    write_ply_sequence(explosion(200, frames=6), str(tmp_path / "e.####.ply"))
+    project = Project([str(tmp_path / "e.####.ply")], Settings(), EditStack([Scale(0, 1.5, anchor=0)]))
+    save_project(project, tmp_path / "p.json")
+    again = load_project(tmp_path / "p.json")
+    assert again.inputs == [str(tmp_path / "e.####.ply")] and again.edits.records == project.edits.records
+    frame = tmp_path / "e.0004.ply"
+    data = frame.read_bytes()
+    frame.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))  # one bit of one particle's value in one frame
+    with pytest.raises(ProjectError, match="changed since the project was saved"):
+        load_project(tmp_path / "p.json")
+    frame.unlink()
+    with pytest.raises(ProjectError, match="is missing"):
+        load_project(tmp_path / "p.json")

@@ -9,7 +9,6 @@ the top) are read too.
 from __future__ import annotations
 
 import bisect
-import hashlib
 import json
 import math
 import os
@@ -21,6 +20,7 @@ from rtedit.edit.operations import EditError
 from rtedit.edit.settings import Settings, SettingsError
 from rtedit.edit.stack import EditStack
 from rtedit.errors import RteditError
+from rtedit.io.input_hash import input_sha256
 
 SCHEMA = "rtedit-project/2"
 OLD_SCHEMA = "rtedit-project/1"
@@ -28,14 +28,6 @@ OLD_SCHEMA = "rtedit-project/1"
 
 class ProjectError(RteditError):
     """A project file is malformed or its inputs changed."""
-
-
-def sha256(path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 @dataclass
@@ -59,7 +51,7 @@ class Project:
 
     def to_json(self, project_path) -> str:
         folder = Path(project_path).resolve().parent
-        inputs = [{"path": os.path.relpath(Path(p).resolve(), folder), "sha256": sha256(p)} for p in self.inputs]
+        inputs = [{"path": os.path.relpath(Path(p).resolve(), folder), "sha256": input_sha256(p)} for p in self.inputs]
         return json.dumps({"schema": SCHEMA, "inputs": inputs, "settings": self.settings.to_dict(),
                            "edits": self.edits.to_list()}, indent=2) + "\n"
 
@@ -122,9 +114,10 @@ def load_project(path, *, check_hashes: bool = True) -> Project:
     project = Project(paths, settings, EditStack([_record(doc, i, r) for i, r in enumerate(edits)]), hashes)
     if check_hashes:
         for i, (p, h) in enumerate(zip(project.inputs, project.hashes)):
-            if not os.path.isfile(p):
+            try:
+                got = input_sha256(p)
+            except (OSError, RteditError):
                 doc.fail(("inputs", i, "path"), f"input {p} is missing")
-            got = sha256(p)
             if got != h:
                 doc.fail(("inputs", i, "sha256"), f"input {p} changed since the project was saved "
                                                  f"(sha256 was {h[:12]}..., is {got[:12]}...)")
