@@ -173,6 +173,9 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
                               "for faces join the base and the emotion's take (rtedit transfer BASE EMOTION)")
         if any(n > 1 for n in prep.loops):
             raise RteditError("--loop tiles a skeletal cycle; marker takes are joined as they are")
+        if settings.decomposition.representation != "points":
+            raise RteditError(f"--representation {settings.decomposition.representation} is for skeletons; "
+                              "marker takes are points")
         return join_takes(data, names=names, ranges=prep.frames_for(len(data)), resample=prep.resample)
     if settings.transfer is not None and settings.transfer.neutral:
         data, names, prep = _style_inputs(data, names, prep)
@@ -183,6 +186,10 @@ def features_of(data: list, settings: Settings, names: tuple | None = None) -> F
                     drop_rest_pose=prep.drop_rest_pose, resample=prep.resample, retarget_to_base=prep.retarget,
                     facing=prep.facing)
     if data and all(is_particles(d) for d in data):
+        if any(n > 1 for n in prep.loops):
+            raise RteditError("--loop tiles a skeletal cycle; particle motions are joined as they are")
+        if dec.representation != "points":
+            raise RteditError(f"--representation {dec.representation} is for skeletons; particles are points")
         return join_particles(data, names=names, ranges=prep.frames_for(len(data)), resample=prep.resample,
                               attributes=dec.attributes)
     if len(data) == 1:

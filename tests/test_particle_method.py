@@ -335,3 +335,12 @@ def test_attributes_on_the_command_line(files, tmp_path, capsys):
     assert "is for particles" in capsys.readouterr().err
     assert main(["decompose", files["weak"], "--attributes", "temperature,temperature"]) == 2
     capsys.readouterr()
+
+
+def test_skeleton_options_on_particles_are_refused(files, tmp_path, capsys):
+    for extra, says in ((["--loop", "2"], "--loop tiles a skeletal cycle"),
+                        (["--representation", "quaternions"], "--representation quaternions is for skeletons")):
+        assert main(["decompose", files["weak"], "-k", "3", *extra]) == 1
+        assert says in capsys.readouterr().err
+    assert main(["analyze", files["weak"], "-k", "3", "--plot", str(tmp_path / "p.txt")]) == 2
+    assert "name it .png" in capsys.readouterr().err and not (tmp_path / "p.txt").exists()

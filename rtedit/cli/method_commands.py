@@ -518,6 +518,8 @@ def run_analyze(args) -> int:
     from rtedit.analysis.metrics import component_table
     if args.plot:
         from rtedit.io.safe_write import check_output
+        if Path(args.plot).suffix.lower() != ".png":
+            raise UsageError(f"--plot {args.plot}: the plot is a PNG image: name it .png")
         check_output(args.plot, force=args.force, inputs=tuple(args.files))
     data = face_commands.load(args, args.files)
     if args.representations and args.variance is None:
