@@ -20,6 +20,7 @@ interpolation continuum (0: A, 1: A with B's emotion in full) play live.
 from __future__ import annotations
 
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,6 +29,26 @@ from rtedit.edit.stack import EditStack
 from rtedit.render.compose import View
 from rtedit.render.face_layer import FaceMarkerTrack, FaceModelTrack
 from rtedit.render.face_views import face_camera, face_cells
+
+
+def session_rig(session, reference):
+    """The face rig a session's marker model is drawn on, or ``None``.
+
+    The session's ``face_mesh`` (``rtedit view --mesh MESH.obj [--markers
+    MAP.json]``) when given, else the rig the markers' names say
+    (:func:`~rtedit.render.face_views.rig_for`); built once per model.
+    """
+    mesh, marker_map = session.face_mesh
+    rest = reference.positions[0] if mesh and not marker_map else None
+    return _rig(tuple(reference.names), reference.n_points, mesh, marker_map,
+                None if rest is None else rest.tobytes())
+
+
+@lru_cache(maxsize=4)
+def _rig(names: tuple, n_points: int, mesh, marker_map, rest: bytes | None):
+    from rtedit.render.face_views import rig_for
+    rest = None if rest is None else np.frombuffer(rest, dtype=np.float64).reshape(n_points, 3)
+    return rig_for(names, n_points, mesh=mesh, marker_map=marker_map, rest=rest)
 
 
 class FaceScene:
@@ -60,11 +81,10 @@ class FaceScene:
             return False
         if self.rig is None or self.key is None or self.key[0] != id(model):
             from rtedit.errors import RteditError
-            from rtedit.render.face_views import rig_for
-            ref = model.data_.reference
             try:
-                self.rig = rig_for(ref.names, ref.n_points)
-            except RteditError:
+                self.rig = session_rig(self.session, model.data_.reference)
+            except RteditError as e:
+                self.session.report(f"face: {e}")
                 self.rig = None
         return self.rig is not None
 

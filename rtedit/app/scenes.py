@@ -182,11 +182,11 @@ class EditorScenes:
 
     def _face_grid(self, model, edited, size) -> list:
         """The component grid as faces (the base take's rows), when a face rig knows the markers."""
+        from rtedit.app.face_scene import session_rig
         from rtedit.errors import RteditError
-        from rtedit.render.face_views import face_grid, rig_for
-        ref = model.data_.reference
+        from rtedit.render.face_views import face_grid
         try:
-            rig = rig_for(ref.names, ref.n_points)
+            rig = session_rig(self.session, model.data_.reference)
         except RteditError:
             return []
         if rig is None:

@@ -158,6 +158,7 @@ class Session:
         self.errors: list[str] = []
         self.messages: list[str] = []
         self.autosave = autosave
+        self.face_mesh = (None, None)  # (MESH.obj, MAP.json) marker models are drawn on (rtedit view --mesh)
         self._height_of = (None, None)  # a particle model and its plume-height component (first_selection)
         self.version = 0            # bumps when results change: views rebuild
         self.busy = ""              # what the worker is doing, for a progress indicator

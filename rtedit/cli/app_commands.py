@@ -7,6 +7,8 @@ import sys
 
 from rtedit.cli import batch_commands, numbers
 from rtedit.cli.joint_maps import add_joint_map_option, joint_map_from_args
+from rtedit.cli.render_command import add_face_mesh_options
+from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
 
 
@@ -220,15 +222,19 @@ def add_view(sub) -> None:
                                     "or on a project (.json)")
     p.add_argument("files", nargs="+", metavar="FILE")
     add_joint_map_option(p)
+    add_face_mesh_options(p)
     p.set_defaults(run=run_view)
 
 
 def run_view(args) -> int:
+    if args.markers and not args.mesh:
+        raise UsageError("--markers maps the markers onto the mesh --mesh gives: give --mesh too")
     if not has_display():
         raise RteditError("no display: the editor needs a window (use rtedit render to make images and video)")
     from rtedit.app.runner import run
     from rtedit.app.session import Session
     session = Session()
+    session.face_mesh = (args.mesh, args.markers)
     if not session.open(args.files, joint_map_from_args(args)):
         raise RteditError(session.errors[-1])
     run(session)

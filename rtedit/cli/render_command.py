@@ -31,6 +31,19 @@ def _camera(text: str) -> dict:
     return out
 
 
+def add_face_mesh_options(p):
+    """``--mesh`` and ``--markers``: the face mesh marker files drive (render and view)."""
+    face = p.add_argument_group("faces (marker files and marker models)")
+    face.add_argument("--mesh", metavar="MESH.obj", default=None,
+                      help="the face mesh the markers drive (default: the built-in face when the markers are "
+                           "rtedit's layout or OpenFace's 68 landmarks; for MediaPipe's 468 landmarks give its "
+                           "canonical face here)")
+    face.add_argument("--markers", metavar="MAP.json", default=None,
+                      help="with --mesh: marker name -> vertex index (default: the markers' first frame snapped "
+                           "onto the mesh)")
+    return face
+
+
 def add_render(sub) -> None:
     p = sub.add_parser("render", help="render motions, models or projects to PNG, MP4 or GIF (no display needed)")
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="motion files (side by side), a model .npz or a project .json")
@@ -60,14 +73,7 @@ def add_render(sub) -> None:
                         "sprites (give the original and the edited explosion to see them side by side)")
     p.add_argument("--antialias", choices=["msaa", "fxaa", "none"], default="msaa",
                    help="edge smoothing: 4x MSAA (default), FXAA or none")
-    face = p.add_argument_group("faces (marker files and marker models)")
-    face.add_argument("--mesh", metavar="MESH.obj", default=None,
-                      help="the face mesh the markers drive (default: the built-in face when the markers are "
-                           "rtedit's layout or OpenFace's 68 landmarks; for MediaPipe's 468 landmarks give its "
-                           "canonical face here)")
-    face.add_argument("--markers", metavar="MAP.json", default=None,
-                      help="with --mesh: marker name -> vertex index (default: the markers' first frame snapped "
-                           "onto the mesh)")
+    face = add_face_mesh_options(p)
     face.add_argument("--markers-only", action="store_true", help="draw marker files as points, not as a face")
     face.add_argument("--show-markers", action="store_true", help="draw the markers on the face")
     face.add_argument("--heat", action="store_true",
