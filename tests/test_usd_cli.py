@@ -125,6 +125,29 @@ def test_a_face_result_is_the_face_mesh_the_markers_drive(face_takes, tmp_path):
     assert validation_errors(out) == []
 
 
+def test_the_editors_export_of_a_face_is_the_face_mesh(face_takes, tmp_path, monkeypatch):
+    """The editor's Export writes a face result as the command line does: the mesh, not marker points."""
+    from pxr import Usd, UsdGeom
+
+    from rtedit.app.session import Session
+    from rtedit.edit.transfer import TransferSpec
+    from rtedit.face.rig import FaceRig
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
+    s = Session(autosave=False)
+    assert s.open_files(face_takes)
+    s.wait()
+    s.apply(s.state.with_settings(transfer=TransferSpec()), record_undo=False)
+    s.refresh()
+    s.export(str(tmp_path / "result.usda"))
+    stage = Usd.Stage.Open(str(tmp_path / "result.usda"))
+    face = UsdGeom.Mesh(stage.GetPrimAtPath("/Root/Face"))
+    want = FaceRig.default().deform(s.results.processed)
+    got = np.array(face.GetPointsAttr().Get(7))[:want.shape[1]]
+    assert np.abs(got - want[7]).max() < 1e-6 * np.ptp(want.reshape(-1, 3), axis=0).max()
+    assert validation_errors(tmp_path / "result.usda") == []
+    s.close()
+
+
 def test_face_components_are_blend_shapes_weighted_by_the_sources(face_takes, tmp_path):
     from pxr import Usd, UsdSkel
 

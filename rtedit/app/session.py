@@ -566,15 +566,16 @@ class Session:
 
     # ----- export ----------------------------------------------------------------------------
     def export(self, path: str, *, force: bool = False) -> None:
-        """Write the processed result (BVH or NPZ, its frame time kept) — never over an input file."""
-        from rtedit.io import save
+        """Write the processed result (BVH, NPZ, TRC or USD, its frame time kept; a face as its mesh
+        in USD) — never over an input file."""
+        from rtedit.render.usd_export import save_result
         self.wait()
         motion = self.results.processed
         if motion is None:
             raise RteditError("nothing to export yet")
         if Path(path).suffix.lower() not in (".bvh", ".npz", ".trc", ".usd", ".usda", ".usdc"):
             raise RteditError(f"{path}: export writes .bvh, .npz, .trc or .usd here (images and video: the render buttons)")
-        save(motion, path, force=force, inputs=tuple(self.paths))
+        save_result(motion, path, force=force, inputs=tuple(self.paths))
         self.messages.append(f"exported to {path}")
 
 

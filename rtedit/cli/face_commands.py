@@ -14,11 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from rtedit.cli import numbers, usd_scene
+from rtedit.cli import numbers
 from rtedit.cli.output import print_json
 from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
 from rtedit.io import USD
+from rtedit.render import usd_export
 
 MARKER_SUFFIXES = (".c3d", ".trc", ".npz", *USD)
 
@@ -182,7 +183,7 @@ def run_face_transfer(args, data, inputs: tuple, spec) -> int:
         s = outcome.transfer.summary()
         project = EditStack([])
     s = {"mode": "translate" if args.translate else "replace", **s}
-    usd_scene.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
+    usd_export.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
     if write_weights(args, outcome.result, inputs) is not None:
         s["weights"] = args.weights
     if args.project:

@@ -15,6 +15,7 @@ from rtedit.cli.usage import UsageError
 from rtedit.errors import RteditError
 from rtedit.io import USD
 from rtedit.motion.representations import REPRESENTATIONS
+from rtedit.render import usd_export
 
 
 def _add_decomposition_options(p, default_k: int | None) -> None:
@@ -138,7 +139,7 @@ def run_decompose(args) -> int:
         check_output(args.output, force=args.force, inputs=tuple(args.files))  # before the fit
     model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
     if args.output and Path(args.output).suffix.lower() in USD:
-        usd_scene.save_model(model, args.output, components=args.components, force=args.force,
+        usd_export.save_model(model, args.output, components=args.components, force=args.force,
                              inputs=tuple(args.files))
     elif args.output:
         from rtedit.decompose.model_file import save_model
@@ -432,7 +433,7 @@ def run_edit(args) -> int:
         model = _fit(args, data, settings, _names([args.file]))
     _check_ops(ops, model, Path(args.file).name, data[0].n_frames)
     outcome = pipeline.produce(model, records, settings, data)
-    usd_scene.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
+    usd_export.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.project and not args.model:
         from rtedit.edit.project import Project, save_project
         from rtedit.edit.stack import EditStack
@@ -472,10 +473,10 @@ def run_apply(args) -> int:
     outcome = pipeline.run_project(project)
     print_warnings(outcome.warnings)
     if args.components:
-        usd_scene.write_components(outcome.result, outcome.model, outcome.edited.sources,
+        usd_export.write_components(outcome.result, outcome.model, outcome.edited.sources,
                                    outcome.edited.groups.components, args.output, force=args.force, inputs=inputs)
     else:
-        usd_scene.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
+        usd_export.save_result(outcome.result, args.output, force=args.force, inputs=inputs)
     if args.json:
         print_json({"output": args.output, "operations": project.edits.to_list(), **outcome.figures()})
     else:
