@@ -81,3 +81,15 @@ def test_a_batch_over_two_roots_writes_its_outputs_under_the_folders_names(libra
            "-o", out, "--size", "64x48", "--workers", "1")
     assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*.png")) == ["cmu/35_01.png",
                                                                                 "lib/walk/walk_0001.png"]
+
+
+def test_a_linked_clip_is_named_where_the_library_shows_it(library, tmp_path):
+    from rtedit.batch.clips import find_clips, output_paths
+    from rtedit.errors import RteditError
+    lib = tmp_path / "linked"
+    (lib / "walk").mkdir(parents=True)
+    (lib / "walk" / "far.bvh").symlink_to(library / "sneak.bvh")  # a clip kept elsewhere
+    (lib / "here").symlink_to(library / "u" / "lib" / "walk", target_is_directory=True)
+    assert [c.rel for c in find_clips([lib])] == ["walk/far.bvh"]  # linked folders are not searched
+    with pytest.raises(RteditError, match="is inside the input folder"):
+        output_paths(find_clips([library / "u" / "lib"]), lib / "here" / "out")  # through the link, still inside

@@ -36,7 +36,7 @@ class Clip:
     rel : str
         Its name: the path below its input's folder, with ``/`` separators (see the module).
     folder : str or None
-        The outermost input folder it lies in (a folder or a glob pattern's fixed folder, resolved);
+        The outermost input folder it lies in (a folder or a glob pattern's fixed folder, absolute);
         ``None`` for a file named as itself and in no input folder.
     """
 
@@ -80,8 +80,13 @@ def _matches(rel: str, pattern: str) -> bool:
     return fnmatch.fnmatch(Path(rel).name, pattern) or fnmatch.fnmatch(rel, pattern)
 
 
+def _absolute(path: Path) -> Path:
+    """``path`` made absolute, ``..`` removed, symbolic links kept (a clip is named as the library lies)."""
+    return Path(os.path.abspath(path))
+
+
 def _inside(path: Path, folder: Path) -> bool:
-    """Whether resolved ``path`` is ``folder`` or below it."""
+    """Whether ``path`` is ``folder`` or below it (both absolute)."""
     return path == folder or folder in path.parents
 
 
@@ -100,14 +105,14 @@ def find_clips(inputs, include=(), exclude=()) -> list[Clip]:
     RteditError
         For an input that names nothing, or when no clip is left.
     """
-    found: dict[Path, Path] = {}  # resolved -> as found
-    folders, files = set(), set()  # input folders; files named as themselves
+    found: dict[Path, Path] = {}  # resolved (each file once) -> as found
+    folders, files = set(), set()  # input folders; files named as themselves (absolute, links not followed)
     for item in inputs:
         folder, paths = _expand(str(item))
         if folder is None:
-            files.update(p.resolve() for p in paths)
+            files.update(_absolute(p) for p in paths)
         else:
-            folders.add(folder.resolve())
+            folders.add(_absolute(folder))
         for p in paths:
             found.setdefault(p.resolve(), p)
     if not found:
@@ -115,10 +120,11 @@ def find_clips(inputs, include=(), exclude=()) -> list[Clip]:
     folders = _outermost(folders)
     bases = _outermost(set(folders) | {f.parent for f in files})
     clips = []
-    for real, p in found.items():
-        base = next(b for b in bases if _inside(real.parent, b))
-        rel = real.relative_to(base).as_posix()
-        folder = next((str(f) for f in folders if _inside(real.parent, f)), None)
+    for p in found.values():
+        where = _absolute(p)
+        base = next(b for b in bases if _inside(where.parent, b))
+        rel = where.relative_to(base).as_posix()
+        folder = next((str(f) for f in folders if _inside(where.parent, f)), None)
         clips.append(Clip(str(p), rel if len(bases) == 1 else f"{base.name}/{rel}", folder))
     clips.sort(key=lambda c: c.rel)
     clips = [c for c in clips if (not include or any(_matches(c.rel, pat) for pat in include))
@@ -138,7 +144,7 @@ def check_apart(clips: list[Clip], outdir: Path) -> None:
     """
     out = Path(outdir).resolve()
     for folder in sorted({c.folder for c in clips if c.folder}):
-        if _inside(out, Path(folder)):
+        if _inside(out, Path(folder).resolve()):
             raise RteditError(f"{outdir}: the output folder is inside the input folder {folder}; its outputs "
                               "would join the library (choose a folder outside it)")
     for c in clips:
