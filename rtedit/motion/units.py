@@ -71,4 +71,5 @@ def guess_units(height: float) -> str:
             return name
     if not height > 0:
         return UNKNOWN
-    return f"{float(f'{BODY_HEIGHT_M / height * 100:.2g}'):g} cm"
+    guess = f"{float(f'{BODY_HEIGHT_M / height * 100:.2g}'):g} cm"
+    return guess if is_length(METRES["cm"] * float(guess.split()[0])) else UNKNOWN  # a body of no size: no unit
