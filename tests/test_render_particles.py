@@ -199,3 +199,33 @@ def test_large_clouds_splatted_by_a_compute_pass_look_as_the_point_sprites_do(gl
     lit_p, lit_s = (a.max(axis=-1) > 60 for a in (added_p, added_s))
     assert lit_p.sum() > 100 and (lit_p & lit_s).sum() > 0.9 * lit_p.sum()  # the same places
     np.testing.assert_allclose(added_s.sum(axis=(0, 1)), added_p.sum(axis=(0, 1)), rtol=0.2)  # as much light
+
+
+def test_splatted_clouds_of_one_view_composite_together_where_they_are(gl, cloud, monkeypatch):
+    """Two splatted clouds side by side in one view (the editor's original and result) share one composite,
+    drawn over the rectangle the splat wrote only: both are drawn, as bright as each alone, in either order,
+    and the sky beside them is left as it is."""
+    import rtedit.render.particle_layer as particle_layer
+    monkeypatch.setattr(particle_layer, "SPLAT_ABOVE", 0)
+    size = (480, 270)
+    left, right = (ParticlePointsTrack(gl, cloud, point_size=0.12) for _ in range(2))
+    left.place((-9.0, 0.0, 0.0))
+    right.place((9.0, 0.0, 0.0))
+    cam = Camera((0.0, 8.0, 0.0), 60.0, 0.0, 10.0, 35.0)
+
+    def image(tracks):
+        return _image(gl, [View(tracks, cam, (0, 0) + size, follow=False, ground=False)], 40, cloud.fps,
+                      size).astype(int)
+
+    both, swapped, alone_left, alone_right = (image(t) for t in ([left, right], [right, left], [left], [right]))
+    half, sky = size[0] // 2, np.round(np.array(BACKGROUND) * 255)
+
+    def light(img):
+        return (img - sky).clip(0).sum()
+
+    assert light(alone_left[:, :half]) > 20 * light(alone_left[:, half:])  # the lanes apart
+    for img in (both, swapped):
+        np.testing.assert_allclose(light(img[:, :half]), light(alone_left[:, :half]), rtol=0.05)
+        np.testing.assert_allclose(light(img[:, half:]), light(alone_right[:, half:]), rtol=0.05)
+    assert np.abs(both - swapped).max() <= 1  # order-independent
+    assert np.abs(both[:20] - sky).max() <= 1 and np.abs(both[:, :20] - sky).max() <= 1  # the sky as it was

@@ -19,7 +19,8 @@ A :class:`ParticleLayer` draws one point sprite per particle with
   rather than as noise;
 - from :data:`SPLAT_ABOVE` particles a compute pass splats each sprite's
   light and opacity over the 2 x 2 pixels about its centre with integer
-  atomics, and one full-screen pass composites the sums (order-independent:
+  atomics into sums the view's clouds share, and one pass over the
+  rectangle of pixels they wrote composites them (order-independent:
   on a software rasteriser a point costs far more through the graphics
   pipeline than through a compute pass);
 - premultiplied blending without sorting: glowing fire adds light, smoke
@@ -33,6 +34,7 @@ A :class:`ParticleLayer` draws one point sprite per particle with
 from __future__ import annotations
 
 from dataclasses import dataclass
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -48,6 +50,8 @@ DEFINES = {"RAMP_SIZE": f"{RAMP_SIZE}.0", "SPLAT_UNIT": f"{SPLAT_UNIT}"}
 SMOKE_GROWTH = 1.8   # a cold sprite's width, times a hot one's
 INTENSITY = 0.25     # a sprite's light and opacity at its centre, for a plume of many
 COVER = 5.0          # the plume's sprites, seen from a side, overlap about COVER / (its share of its extent squared)
+NONE_COVERED = np.array([1 << 30, 1 << 30, -1, -1], dtype=np.int32).tobytes()  # no pixel written yet
+_pending: WeakKeyDictionary = WeakKeyDictionary()  # per renderer, the viewports splatted and not yet composited
 
 
 class ParticleReconstruction(Reconstruction):
@@ -130,17 +134,21 @@ class ParticleLayer:
 
     def prepare(self, renderer, camera, viewport) -> None:
         """The compute half, before anything is drawn in the frame (the renderer calls it): large clouds'
-        sprites splatted into the layer's two sum images."""
+        sprites splatted into the view's two sum images (:func:`_view_sums`)."""
         if not self.splatted:
             return
-        size = (int(viewport[2]), int(viewport[3]))
-        images = renderer._gpu.get(self, "splat", lambda: _sum_images(renderer.ctx, size), version=size)
+        *images, covered = _view_sums(renderer, viewport)
+        pending = _pending.setdefault(renderer, set())
+        if tuple(viewport) not in pending:  # the view's first cloud this frame
+            pending.add(tuple(viewport))
+            covered.write(NONE_COVERED)
         renderer.ctx.memory_barrier()  # the last composite's zeroing done
         for unit, image in enumerate(images):
             image.bind_to_image(unit, read=True, write=True)
+        covered.bind_to_storage_buffer(4)
         prog = renderer.shaders.compute("particle_splat.comp", defines=DEFINES)
         self._look(renderer, prog, camera, viewport)
-        prog["viewport_size"].value = size
+        prog["viewport_size"].value = (int(viewport[2]), int(viewport[3]))
         prog.run((self.recon.n_points + 255) // 256)
         renderer.ctx.memory_barrier()
 
@@ -151,14 +159,17 @@ class ParticleLayer:
         ctx.blend_func = mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA
         target = ctx.fbo  # depth is tested, not written (the bound framebuffer holds the mask)
         target.depth_mask = False
-        if self.splatted:
-            images = renderer._gpu.get(self, "splat", lambda: (), version=(int(viewport[2]), int(viewport[3])))
-            prog = renderer.shaders.program("fullscreen.vert", "particle_splat.frag", defines=DEFINES)
+        if self.splatted and tuple(viewport) in _pending.get(renderer, ()):
+            _pending[renderer].discard(tuple(viewport))  # the view's other splatted layers are in these sums
+            prog = renderer.shaders.program("particle_splat.vert", "particle_splat.frag", defines=DEFINES)
+            *images, covered = _view_sums(renderer, viewport)
             for unit, image in enumerate(images):
                 image.bind_to_image(unit, read=True, write=True)
+            covered.bind_to_storage_buffer(4)
             prog["viewport_origin"].value = (int(viewport[0]), int(viewport[1]))
-            renderer._shared_vao("particle splat", prog).render(vertices=3)
-        else:
+            prog["viewport_size"].value = (int(viewport[2]), int(viewport[3]))
+            renderer._shared_vao("particle splat", prog).render(mgl.TRIANGLE_STRIP, vertices=4)
+        elif not self.splatted:
             prog = renderer.shaders.program("particle.vert", "particle.frag", defines=DEFINES)
             self._look(renderer, prog, camera, viewport)
             ctx.enable(mgl.PROGRAM_POINT_SIZE)
@@ -190,11 +201,19 @@ class ParticleLayer:
         prog["glow"].value = GLOW
 
 
-def _sum_images(ctx, size) -> tuple:
-    """The splat's two sum images (red | green << 16, blue | opacity << 16 a pixel), zero: the composite
-    sets back to zero what it reads."""
-    zero = np.zeros(size[0] * size[1], dtype=np.uint32).tobytes()
-    return tuple(ctx.texture(size, 1, zero, dtype="u4") for _ in range(2))
+def _view_sums(renderer, viewport) -> tuple:
+    """The splat's two sum images of ``viewport`` (red | green << 16, blue | opacity << 16 a pixel), zero at
+    first: the composite sets back to zero what it reads; and the buffer of the rectangle of pixels written
+    (lowest x, y, highest x, y). Every splatted layer of a view adds into the same ones, so a view composites
+    once however many clouds it shows, and only where they are (a pass over pixels costs the CPU)."""
+    size = (int(viewport[2]), int(viewport[3]))
+
+    def make():
+        zero = np.zeros(size[0] * size[1], dtype=np.uint32).tobytes()
+        images = tuple(renderer.ctx.texture(size, 1, zero, dtype="u4") for _ in range(2))
+        return images + (renderer.ctx.buffer(NONE_COVERED),)
+
+    return renderer._gpu.get(renderer, f"particle sums {tuple(int(v) for v in viewport)}", make)
 
 
 def _ramp_texture(ctx):
