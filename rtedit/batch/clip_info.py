@@ -56,14 +56,14 @@ def clip_info(path: str, joint_map: dict | None = None, sha256: str | None = Non
     sha256 : str, optional
         The file's hash when the caller has it.
     """
-    from rtedit.batch.clips import file_sha256
+    from rtedit.io.input_hash import input_sha256
     from rtedit.io.describe import describe
     from rtedit.motion.motion import Motion
     from rtedit.pipeline import load_inputs
     row = dict.fromkeys(COLUMNS)
     row["path"] = str(path)
     try:
-        row["sha256"] = sha256 or file_sha256(path)
+        row["sha256"] = sha256 or input_sha256(path)
         data = load_inputs([path], joint_map)[0]
         info = describe(str(path), data)
         row.update({k: info[k] for k in ("kind", "frames", "fps", "duration")})

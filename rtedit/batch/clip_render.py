@@ -40,7 +40,7 @@ def draw_preview(motion, output: str, size: tuple, fps: float = 25.0) -> None:
 def render_clip(path: str, output: str, size: tuple, joint_map: dict | None = None) -> dict:
     """The clip's preview at ``output`` and its figures (:data:`rtedit.batch.clip_info.COLUMNS`), with
     ``output_sha256``; a clip that cannot be read or drawn has its ``error`` and no preview."""
-    from rtedit.batch.clips import file_sha256
+    from rtedit.io.input_hash import input_sha256
     from rtedit.errors import RteditError
     from rtedit.pipeline import load_inputs
     row = clip_info(path, joint_map)
@@ -51,4 +51,4 @@ def render_clip(path: str, output: str, size: tuple, joint_map: dict | None = No
         draw_preview(load_inputs([path], joint_map)[0], output, size)
     except (RteditError, ValueError, OSError, MemoryError) as e:
         return row | {"error": error_text(path, e)}
-    return row | {"output_sha256": file_sha256(output)}
+    return row | {"output_sha256": input_sha256(output)}

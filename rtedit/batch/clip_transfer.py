@@ -76,7 +76,7 @@ def transfer_clip(path: str, output: str, source: StyleSource, settings: Setting
         cannot be given the style (unreadable, roles that do not match the style's skeleton, ...).
     """
     from rtedit import pipeline
-    from rtedit.batch.clips import file_sha256
+    from rtedit.io.input_hash import input_sha256
     from rtedit.errors import RteditError
     from rtedit.io import save
     from rtedit.motion.motion import Motion
@@ -99,7 +99,7 @@ def transfer_clip(path: str, output: str, source: StyleSource, settings: Setting
         return row | {"error": error_text(path, e), "seconds": time.perf_counter() - start}
     s = result.summary()
     row.update(components=s["components"], seconds=time.perf_counter() - start, output=str(output),
-               output_sha256=file_sha256(output))
+               output_sha256=input_sha256(output))
     for key in ("trunk_lean", "knee_flexion"):
         row[f"{key}_before"], row[f"{key}_after"] = s["base"][key], s["result"][key]
     row["foot_slide_before"] = s["foot_slide_before"]["cm_per_s"]

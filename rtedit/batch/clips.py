@@ -182,12 +182,3 @@ def clip_seed(batch_seed: int, rel: str) -> int:
     place in the run."""
     digest = hashlib.sha256(f"{batch_seed}\0{rel}".encode()).digest()
     return int.from_bytes(digest[:8], "little") % SEED_RANGE
-
-
-def file_sha256(path: str | os.PathLike) -> str:
-    """SHA-256 of a file's bytes, read in blocks."""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()

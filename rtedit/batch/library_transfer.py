@@ -6,7 +6,8 @@ from pathlib import Path
 
 from rtedit.batch import resumable
 from rtedit.batch.clip_transfer import COLUMNS, StyleSource, clip_settings, learn_style, transfer_clip
-from rtedit.batch.clips import clip_seed, file_sha256, output_paths
+from rtedit.batch.clips import clip_seed, output_paths
+from rtedit.io.input_hash import input_sha256
 from rtedit.batch.tables import write_table
 from rtedit.edit.settings import Settings
 from rtedit.errors import RteditError
@@ -37,7 +38,7 @@ def style_library(client, clips: list, outputs: list, outdir: Path, source: Styl
     dict
         ``done``, ``failed``, ``skipped`` and ``summary`` (the table's path).
     """
-    record = {"transfer": settings.to_dict(), "style": {Path(p).name: file_sha256(p) for p in source.files}}
+    record = {"transfer": settings.to_dict(), "style": {Path(p).name: input_sha256(p) for p in source.files}}
     if source.neutral:
         style = client.submit(learn_style, source, settings, pure=False)
         try:  # a style that cannot be learned is one error before any clip, not one per clip

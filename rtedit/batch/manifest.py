@@ -14,7 +14,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from rtedit.batch.clips import file_sha256
+from rtedit.io.input_hash import input_sha256
 
 FILE = "manifest.jsonl"
 
@@ -56,7 +56,7 @@ class Manifest:
         e = self.entries.get(rel)
         return (e is not None and e.get("status") == "done" and e.get("sha256") == sha256
                 and e.get("settings") == self.key and output.is_file()
-                and file_sha256(output) == e.get("output_sha256"))
+                and input_sha256(output) == e.get("output_sha256"))
 
     def _append(self, entry: dict) -> None:
         if self._file is None:

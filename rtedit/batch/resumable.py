@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Callable
 
 from rtedit.batch import engine
-from rtedit.batch.clips import Clip, file_sha256
+from rtedit.batch.clips import Clip
+from rtedit.io.input_hash import input_sha256
 from rtedit.batch.manifest import FILE, Manifest
 from rtedit.batch.progress import ProgressBar
 from rtedit.errors import OutputPathError, RteditError
@@ -52,7 +53,7 @@ def plan(clips: list, outputs: list, manifest: Manifest, force: bool) -> tuple:
     jobs, skipped = [], 0
     for clip, out in zip(clips, outputs):
         try:
-            sha = file_sha256(clip.path)
+            sha = input_sha256(clip.path)
         except OSError:
             sha = ""  # the worker's load says what is wrong, as the clip's error
 
