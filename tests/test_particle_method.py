@@ -344,3 +344,18 @@ def test_skeleton_options_on_particles_are_refused(files, tmp_path, capsys):
         assert says in capsys.readouterr().err
     assert main(["analyze", files["weak"], "-k", "3", "--plot", str(tmp_path / "p.txt")]) == 2
     assert "name it .png" in capsys.readouterr().err and not (tmp_path / "p.txt").exists()
+
+
+def test_correspondence_refusals_say_why(tmp_path):
+    """Another unit is named as such (not as particles born elsewhere); a point emitter has no spread."""
+    from rtedit.decompose.particles import join_particles
+    from rtedit.errors import RteditError
+    weak = explosion(300, frames=12)
+    in_cm = replace(weak, positions=100.0 * weak.positions, units="cm")
+    with pytest.raises(RteditError, match="input 2 is in cm, input 1 in m: convert one first"):
+        join_particles([weak, in_cm])
+    point = replace(weak, positions=np.ones_like(weak.positions))  # every particle born at one point
+    moved = replace(point, positions=point.positions + 0.5)
+    with pytest.raises(RteditError, match="born elsewhere"):
+        join_particles([point, moved])
+    assert join_particles([point, point]).x.shape[0] == 2 * point.n_frames

@@ -150,5 +150,5 @@ def test_a_project_of_a_ply_sequence_keeps_every_frames_hash(tmp_path):
     with pytest.raises(ProjectError, match="changed since the project was saved"):
         load_project(tmp_path / "p.json")
     frame.unlink()
-    with pytest.raises(ProjectError, match="is missing"):
+    with pytest.raises(ProjectError, match="cannot be read: .*frame.s. 4 are missing"):
         load_project(tmp_path / "p.json")

@@ -359,3 +359,14 @@ def test_a_foreign_z_up_point_cache_is_turned_y_up_and_timed_by_its_samples(tmp_
     assert back.kind == "markers" and back.fps == 30 and back.units == "m" and back.n_frames == 3
     # Z up (x, y, z) is rtedit's Y up (x, z, -y)
     assert np.allclose(back.positions[2], [[1, 5, -2], [0, 2, 0]])
+
+
+def test_a_point_cache_with_one_id_on_two_points_is_refused(tmp_path, capsys):
+    from rtedit.cli import main
+    path = tmp_path / "twice.usda"
+    path.write_text('#usda 1.0\n(\n    defaultPrim = "P"\n    metersPerUnit = 1\n    upAxis = "Y"\n)\n\n'
+                    'def Points "P"\n{\n    point3f[] points.timeSamples = { 0: [(0, 0, 0), (1, 0, 0)], '
+                    '1: [(0, 1, 0), (1, 1, 0)] }\n    int64[] ids = [5, 5]\n}\n')
+    assert main(["info", str(path)]) == 1
+    err = capsys.readouterr().err
+    assert "an id is given to two points" in err and err.count("\n") == 1, err

@@ -7,6 +7,7 @@ import numpy as np
 from rtedit.app.face_scene import FaceScene
 from rtedit.app.session import Session
 from rtedit.cli import main
+from rtedit.edit.transfer import TransferSpec
 from rtedit.io.obj import read_obj, write_obj
 
 
@@ -24,6 +25,15 @@ def test_the_editor_draws_markers_on_the_mesh_the_view_gives(gl, tmp_path, monke
         scene = FaceScene(gl, s, None)
         assert scene.active(), s.errors
         np.testing.assert_allclose(scene.rig.vertices, scale * ict.vertices, atol=1e-5)
+        if mesh is not None:  # Export writes the face the editor shows: the mesh given
+            from pxr import Usd, UsdGeom
+            s.apply(s.state.with_settings(transfer=TransferSpec()), record_undo=False)
+            s.refresh()
+            s.export(str(tmp_path / "face.usda"))
+            stage = Usd.Stage.Open(str(tmp_path / "face.usda"))
+            got = np.array(UsdGeom.Mesh(stage.GetPrimAtPath("/Root/Face")).GetPointsAttr().Get(0))
+            want = scene.rig.deform(s.results.processed)[0]
+            assert np.abs(got[:len(want)] - want).max() < 1e-5 * np.ptp(want, axis=0).max()
         s.close()
     capsys.readouterr()
     assert main(["view", "--markers", str(takes / "markers.json"), str(takes / "neutral.c3d")]) == 2

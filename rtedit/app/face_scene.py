@@ -57,6 +57,7 @@ class FaceScene:
     def __init__(self, ctx, session, renderer):
         self.ctx, self.session, self.renderer = ctx, session, renderer
         self.rig = None
+        self.rig_key = None         # (model, face mesh) the rig was made for
         self.key = None
         self.sides: list = []       # A, B (FaceModelTrack)
         self.result = None          # the result (FaceModelTrack from a transfer, else FaceMarkerTrack)
@@ -77,10 +78,12 @@ class FaceScene:
         model = self.session.results.model
         if model is None or model.data_.representation != "markers":
             self._release_all()
-            self.rig, self.key = None, None
+            self.rig, self.rig_key, self.key = None, None, None
             return False
-        if self.rig is None or self.key is None or self.key[0] != id(model):
+        rig_key = (id(model), self.session.face_mesh)
+        if rig_key != self.rig_key:  # once per model and mesh: a mesh that fails is reported once
             from rtedit.errors import RteditError
+            self.rig_key = rig_key
             try:
                 self.rig = session_rig(self.session, model.data_.reference)
             except RteditError as e:

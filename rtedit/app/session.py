@@ -575,7 +575,11 @@ class Session:
             raise RteditError("nothing to export yet")
         if Path(path).suffix.lower() not in (".bvh", ".npz", ".trc", ".usd", ".usda", ".usdc"):
             raise RteditError(f"{path}: export writes .bvh, .npz, .trc or .usd here (images and video: the render buttons)")
-        save_result(motion, path, force=force, inputs=tuple(self.paths))
+        model, rig = self.results.model, None
+        if self.face_mesh[0] and model is not None and model.data_.representation == "markers":
+            from rtedit.app.face_scene import session_rig  # the mesh the editor draws the face on
+            rig = session_rig(self, model.data_.reference)
+        save_result(motion, path, rig=rig, force=force, inputs=tuple(self.paths))
         self.messages.append(f"exported to {path}")
 
 

@@ -38,7 +38,8 @@ def style_library(client, clips: list, outputs: list, outdir: Path, source: Styl
     dict
         ``done``, ``failed``, ``skipped`` and ``summary`` (the table's path).
     """
-    record = {"transfer": settings.to_dict(), "style": {Path(p).name: input_sha256(p) for p in source.files}}
+    roles = {"style": source.style, **({"neutral": source.neutral} if source.neutral else {})}
+    record = {"transfer": settings.to_dict(), "style": {role: input_sha256(p) for role, p in roles.items()}}
     if source.neutral:
         style = client.submit(learn_style, source, settings, pure=False)
         try:  # a style that cannot be learned is one error before any clip, not one per clip

@@ -54,7 +54,7 @@ def plan(clips: list, outputs: list, manifest: Manifest, force: bool) -> tuple:
     for clip, out in zip(clips, outputs):
         try:
             sha = input_sha256(clip.path)
-        except OSError:
+        except (OSError, RteditError):
             sha = ""  # the worker's load says what is wrong, as the clip's error
 
         if not force and manifest.is_done(clip.rel, sha, out):

@@ -135,6 +135,9 @@ def render_explosion_demo_video(session, path: str, *, force: bool = False) -> N
     size = encode.DEFAULT_SIZE[kind]
     items = [session.motions[0], session.results.processed]
     height = session.first_selection()
+    if height is None or items[1] is None:
+        raise RteditError("the explosion demo could not be decomposed in time: "
+                          + (session.errors[-1] if session.errors else "the fit did not finish"))
     views = motions_view(ctx, items, size, labels=["original", f"component {height + 1} (height) x{EXPLOSION_SCALE:g} "
                                                                "about frame 0"], follow=False)
     _write_demo_video(ctx, views, size, kind, items[0].duration, path, force)

@@ -62,6 +62,11 @@ def corresponding(base: PointMotion, other: PointMotion, name: str, base_name: s
     return _born_alike(_taken(other, idx, base), base, name, base_name, what)
 
 
+def _same_units(base: PointMotion, other: PointMotion, name: str, base_name: str) -> None:
+    if "unknown" not in (other.units, base.units) and other.units != base.units:
+        raise MotionError(f"{name} is in {other.units}, {base_name} in {base.units}: convert one first")
+
+
 BIRTH_TOLERANCE = 0.05
 """How far apart (median, as a share of the base's spread of birth places) particles of one id may be born."""
 
@@ -81,9 +86,10 @@ def _born_alike(other: PointMotion, base: PointMotion, name: str, base_name: str
         return other
     spread = float(np.linalg.norm(here[ok].std(axis=0)))
     apart = float(np.median(np.linalg.norm(here[ok] - there[ok], axis=1)))
-    if apart > BIRTH_TOLERANCE * max(spread, 1e-12):
+    scale = spread or float(np.abs(here[ok]).max()) or 1.0  # a point emitter: no spread, its distance from 0
+    if apart > BIRTH_TOLERANCE * scale:
         raise MotionError(f"{name}'s particles are born elsewhere than {base_name}'s of the same ids (a median "
-                          f"{apart:.3g} apart, {100 * apart / spread:.0f} % of the spread of their birth places): "
+                          f"{apart:.3g} apart, {100 * apart / scale:.0f} % of the spread of their birth places): "
                           f"another emitter or seed, so these particles do not correspond and {what} "
                           f"({REGISTRATION})")
     return other
@@ -179,6 +185,7 @@ def projectable(fd: "ParticleData", motion: PointMotion, name: str = "the motion
     if not is_particles(motion):
         raise MotionError(f"{name} holds {motion.kind}, not particles: it cannot be projected into a model of "
                           "particles")
+    _same_units(fd.motions[0], motion, name, "the model's")
     motion = corresponding(fd.motions[0], motion, name, "the model's", "it cannot be projected into the model")
     return join_particles([motion], names=("projected",), resample=False, attributes=fd.attribute_names,
                           scales=fd.attribute_scales)
@@ -234,9 +241,8 @@ def join_particles(motions, *, names: tuple | None = None, ranges=None, resample
         if not is_particles(m):
             raise MotionError(f"{name} holds {m.kind}, not particles: particles join only with particles")
         if k:
+            _same_units(base, m, name, names[0])
             m = corresponding(base, m, name, names[0])
-            if "unknown" not in (m.units, base.units) and m.units != base.units:
-                raise MotionError(f"{name} is in {m.units}, {names[0]} in {base.units}: convert one first")
         for a in attributes:
             if a not in m.attributes:
                 have = ", ".join(m.attributes) or "none"

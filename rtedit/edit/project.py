@@ -116,8 +116,10 @@ def load_project(path, *, check_hashes: bool = True) -> Project:
         for i, (p, h) in enumerate(zip(project.inputs, project.hashes)):
             try:
                 got = input_sha256(p)
-            except (OSError, RteditError):
+            except OSError:
                 doc.fail(("inputs", i, "path"), f"input {p} is missing")
+            except RteditError as e:
+                doc.fail(("inputs", i, "path"), f"input {p} cannot be read: {e}")
             if got != h:
                 doc.fail(("inputs", i, "sha256"), f"input {p} changed since the project was saved "
                                                  f"(sha256 was {h[:12]}..., is {got[:12]}...)")

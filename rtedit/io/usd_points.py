@@ -113,6 +113,9 @@ def read_points(stage, prim, path: str) -> PointMotion:
         ids = np.array(ids_attr.Get(t), dtype=np.int64) if has_ids else np.arange(len(p))
         if len(ids) != len(p):
             raise FileFormatError(f"{prim.GetPath()} at time {t:g}: {len(p)} points but {len(ids)} ids", path)
+        if len(np.unique(ids)) != len(ids):
+            raise FileFormatError(f"{prim.GetPath()} at time {t:g}: an id is given to two points (ids name one "
+                                  "particle each)", path)
         frames.append(p)
         frame_ids.append(ids)
     order = _first_seen(frame_ids)

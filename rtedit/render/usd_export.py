@@ -32,10 +32,14 @@ from rtedit.errors import RteditError
 from rtedit.io import USD
 
 
-def save_result(result, path, *, force: bool = False, inputs: tuple = ()) -> None:
-    """:func:`rtedit.io.save`, except that markers of a known face go to USD as that face's mesh."""
+def save_result(result, path, *, rig=None, force: bool = False, inputs: tuple = ()) -> None:
+    """:func:`rtedit.io.save`, except that markers of a face go to USD as that face's mesh: ``rig``'s
+    (a :class:`~rtedit.face.rig.FaceRig`), else the rig the markers' names say."""
     from rtedit.io import save
-    rig = _face_rig(result) if Path(path).suffix.lower() in USD else None
+    if Path(path).suffix.lower() not in USD:
+        rig = None
+    elif rig is None:
+        rig = _face_rig(result)
     if rig is None:
         save(result, path, force=force, inputs=inputs)
         return
