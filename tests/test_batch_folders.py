@@ -93,3 +93,15 @@ def test_a_linked_clip_is_named_where_the_library_shows_it(library, tmp_path):
     assert [c.rel for c in find_clips([lib])] == ["walk/far.bvh"]  # linked folders are not searched
     with pytest.raises(RteditError, match="is inside the input folder"):
         output_paths(find_clips([library / "u" / "lib"]), lib / "here" / "out")  # through the link, still inside
+
+
+def test_a_ply_sequence_in_a_folder_is_one_clip(tmp_path):
+    from rtedit.batch.clips import find_clips
+    from rtedit.io.ply_files import write_ply_sequence
+    from rtedit.synth.explosion import explosion
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    write_ply_sequence(explosion(50, frames=4), str(lib / "smoke.####.ply"))
+    write_ply_sequence(explosion(50, frames=3, seed=1), str(lib / "dust.####.ply"))
+    (lib / "walk.bvh").write_text("")
+    assert [c.rel for c in find_clips([lib])] == ["dust.0001.ply", "smoke.0001.ply", "walk.bvh"]

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from rtedit.errors import RteditError
 from rtedit.io import READERS
+from rtedit.io.ply_files import first_of_each_sequence
 
 SEED_RANGE = 2 ** 32
 """Per-clip seeds are below this, as ``--seed`` is."""
@@ -52,7 +53,7 @@ def _motion_files(folder: Path) -> list[Path]:
         dirs[:] = sorted(d for d in dirs if not d.startswith("."))
         out.extend(Path(root) / f for f in sorted(files)
                    if not f.startswith(".") and Path(f).suffix.lower() in READERS)
-    return out
+    return first_of_each_sequence(out)
 
 
 def _fixed_folder(pattern: str) -> Path:

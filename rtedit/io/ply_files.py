@@ -85,6 +85,27 @@ def _members(folder: str, prefix: str, width: int, suffix: str) -> dict:
     return found
 
 
+def first_of_each_sequence(paths) -> list:
+    """``paths`` with each PLY sequence's numbered files given once, by the first of them in ``paths``
+    (a sorted listing: its lowest frame); other paths as they are. A folder's listing names one clip per
+    sequence so."""
+    seen, out = set(), []
+    for p in paths:
+        key = _sequence_key(p)
+        if key is None or key not in seen:
+            out.append(p)
+            seen.add(key)
+    return out
+
+
+def _sequence_key(path):
+    """(folder, prefix, width, suffix) of a numbered PLY file's sequence, or None."""
+    if not os.fspath(path).lower().endswith(".ply"):
+        return None
+    parts = _split(os.fspath(path), lambda message: PointFileError(message, path))
+    return None if parts is None or parts[4] is None else parts[:4]
+
+
 def sequence_files(path) -> list:
     """The files of the sequence ``path`` names, as ``[(frame number, path), ...]`` in order.
 
