@@ -91,19 +91,21 @@ def first_of_each_sequence(paths) -> list:
     sequence so."""
     seen, out = set(), []
     for p in paths:
-        key = _sequence_key(p)
+        key = sequence_key(p)
         if key is None or key not in seen:
             out.append(p)
             seen.add(key)
     return out
 
 
-def _sequence_key(path):
-    """(folder, prefix, width, suffix) of a numbered PLY file's sequence, or None."""
+def sequence_key(path):
+    """(folder, prefix, width, suffix) of a numbered PLY file's sequence, or None (the folder resolved)."""
     if not os.fspath(path).lower().endswith(".ply"):
         return None
     parts = _split(os.fspath(path), lambda message: PointFileError(message, path))
-    return None if parts is None or parts[4] is None else parts[:4]
+    if parts is None or parts[4] is None:
+        return None
+    return (str(Path(parts[0] or ".").expanduser().resolve()),) + tuple(parts[1:4])
 
 
 def sequence_files(path) -> list:

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 from rtedit.errors import OutputPathError, RteditError
+from rtedit.io.ply_files import frame_paths, is_sequence_path, sequence_key, sequence_files
 from rtedit.io.usd_stage import SUFFIXES as USD_SUFFIXES
 from rtedit.io.usd_stage import pxr
 
@@ -20,8 +21,10 @@ def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple 
     out = Path(path).expanduser().resolve()
     if out.suffix.lower() in USD_SUFFIXES:
         pxr(path)
+    sequence = _sequence_written(path)
     for inp in inputs:
-        if out in _files_read(inp):
+        read = _files_read(inp)
+        if out in read or (sequence is not None and any(sequence_key(f) == sequence for f in read)):
             raise OutputPathError(f"{path}: output would replace the input file; choose another name")
     if out.is_dir():
         raise OutputPathError(f"{path}: is a folder, expected a file name")
@@ -34,10 +37,14 @@ def check_output(path: str | os.PathLike, *, force: bool = False, inputs: tuple 
     return out
 
 
+def _sequence_written(path):
+    """The sequence a PLY output writes (:func:`~rtedit.io.ply_files.sequence_key` of its first file), or None."""
+    return sequence_key(frame_paths(path, 1)[0]) if os.fspath(path).lower().endswith(".ply") else None
+
+
 def _files_read(path) -> tuple:
     """The files an input path is read from, resolved: a PLY sequence's every frame (``smoke.####.ply``
     or one of its numbered files), else the path itself."""
-    from rtedit.io.ply_files import is_sequence_path
     if is_sequence_path(path):
         folder = Path(path).expanduser().resolve().parent
         try:
@@ -52,7 +59,6 @@ def _files_read(path) -> tuple:
 
 @functools.lru_cache(maxsize=64)
 def _sequence_members(path: str, listed) -> tuple:
-    from rtedit.io.ply_files import sequence_files
     try:
         return tuple(Path(f).expanduser().resolve() for _, f in sequence_files(path))
     except RteditError:
