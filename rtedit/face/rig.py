@@ -31,6 +31,7 @@ import numpy as np
 from rtedit.errors import FileFormatError, MotionError
 from rtedit.face import rbf
 from rtedit.motion.point_motion import PointMotion
+from rtedit.io.file_bytes import read_bytes
 
 # MediaPipe face-mesh contours in walking order (the FACEMESH_LIPS inner line and FACEMESH_*_EYE lists of
 # MediaPipe's face_mesh_connections): each is cut open as an opening.
@@ -108,15 +109,13 @@ def cut_openings(vertices, faces, contours) -> np.ndarray:
 
 
 def _read_json(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise FileFormatError(f"cannot read file: {e.strerror}", os.fspath(path)) from None
+    text = read_bytes(path, FileFormatError)
     try:
         return json.loads(text)
     except json.JSONDecodeError as e:
         raise FileFormatError(f"not JSON: {e.msg}", os.fspath(path), e.lineno, e.colno) from None
+    except UnicodeDecodeError as e:
+        raise FileFormatError(f"not JSON: not UTF-8 text (byte {e.start})", os.fspath(path)) from None
 
 
 class FaceRig:

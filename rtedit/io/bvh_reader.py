@@ -24,6 +24,7 @@ from rtedit.motion.kinematics import height, positions
 from rtedit.motion.motion import Motion
 from rtedit.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skeleton
 from rtedit.motion.units import UNKNOWN, guess_units
+from rtedit.io.file_bytes import read_bytes
 
 _CHANNEL_NAMES = {c.lower(): c for c in POSITION_CHANNELS + ROTATION_CHANNELS}
 _TOKEN = re.compile(r"\S+")
@@ -329,11 +330,7 @@ def _fps_from_frame_time(frame_time: float) -> float:
 def read_bvh_file(path: str | os.PathLike) -> BVHFile:
     """Read a BVH file into a :class:`BVHFile` (channels as written)."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise BVHParseError(f"cannot read file: {e.strerror}", path) from None
+    data = read_bytes(path, BVHParseError)
     text = _decode(data, path)
     del data
     return parse_bvh(text, path)

@@ -18,6 +18,7 @@ import numpy as np
 
 from rtedit.errors import MeshFileError, MotionError
 from rtedit.io.safe_write import write_atomic
+from rtedit.io.file_bytes import read_bytes
 
 MAX_COORDINATE = 1e7
 SKIPPED = frozenset({"vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p", "cstype", "deg", "curv",
@@ -69,11 +70,7 @@ def _split(line: str):
 def read_obj(path: str | os.PathLike) -> ObjMesh:
     """Read an OBJ file's vertices and faces (see the module text)."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise MeshFileError(f"cannot read file: {e.strerror}", path) from None
+    data = read_bytes(path, MeshFileError)
     if b"\x00" in data:
         at = data.index(b"\x00")
         line = data.count(b"\n", 0, at) + 1

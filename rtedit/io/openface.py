@@ -36,6 +36,7 @@ import numpy as np
 
 from rtedit.errors import PointFileError
 from rtedit.motion.point_motion import PointMotion
+from rtedit.io.file_bytes import read_bytes
 
 N_LANDMARKS = 68
 LANDMARK_NAMES = tuple(f"LM{i:02d}" for i in range(N_LANDMARKS))
@@ -91,11 +92,7 @@ def read_openface_csv(path: str | os.PathLike, *, max_gap: float = MAX_GAP) -> P
     from rtedit.io.bvh_reader import FPS_RANGE
     from rtedit.io.point_files import _text_lines
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise PointFileError(f"cannot read file: {e.strerror}", path) from None
+    data = read_bytes(path, PointFileError)
     lines = _text_lines(data, path, "OpenFace CSV").split("\n")
     if lines and lines[-1] == "":
         lines.pop()

@@ -36,6 +36,7 @@ import numpy as np
 
 from rtedit.errors import OutputPathError, PointFileError
 from rtedit.motion.point_motion import PointMotion, fill_absent_in_place
+from rtedit.io.file_bytes import read_bytes
 
 TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "<i2", "int16": "<i2",
          "ushort": "<u2", "uint16": "<u2", "int": "<i4", "int32": "<i4", "uint": "<u4", "uint32": "<u4",
@@ -265,11 +266,7 @@ class _Header:
 
 def read_ply_frame(path: str) -> tuple:
     """One PLY file: ``(vertices (structured array), header)``."""
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise PointFileError(f"cannot read file: {e.strerror}", path) from None
+    data = read_bytes(path, PointFileError)
     header = _Header(path, data)
     need = header.vertex_start + header.count * header.dtype.itemsize
     if len(data) < need:

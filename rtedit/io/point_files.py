@@ -10,6 +10,7 @@ import numpy as np
 from rtedit.errors import PointFileError
 from rtedit.motion.point_motion import PointMotion
 from rtedit.io.safe_write import write_atomic
+from rtedit.io.file_bytes import read_bytes
 
 POINTS_FORMAT = "rtedit-points/1"
 
@@ -122,11 +123,7 @@ def read_trc(path: str) -> PointMotion:
     :data:`rtedit.io.bvh_reader.MAX_POSITION`.
     """
     from rtedit.io.bvh_reader import FPS_RANGE, MAX_POSITION
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise PointFileError(f"cannot read file: {e.strerror}", path) from None
+    data = read_bytes(path, PointFileError)
     lines = _text_lines(data, path, "TRC").split("\n")
 
     def fail(message, line, col=1):
