@@ -139,7 +139,7 @@ def run_decompose(args) -> int:
         check_output(args.output, force=args.force, inputs=tuple(args.files))  # before the fit
     model = _fit(args, face_commands.load(args, args.files), settings_from_args(args), _names(args.files))
     if args.output and Path(args.output).suffix.lower() in USD:
-        usd_export.save_model(model, args.output, components=args.components, force=args.force,
+        usd_export.save_model_scene(model, args.output, components=args.components, force=args.force,
                              inputs=tuple(args.files))
     elif args.output:
         from rtedit.decompose.model_file import save_model

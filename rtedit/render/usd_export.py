@@ -52,7 +52,7 @@ def save_result(result, path, *, rig=None, force: bool = False, inputs: tuple = 
                    inputs=inputs)
 
 
-def save_model(model, path, *, components: bool, force: bool = False, inputs: tuple = ()) -> None:
+def save_model_scene(model, path, *, components: bool, force: bool = False, inputs: tuple = ()) -> None:
     """A model as a USD scene: its reconstruction (:func:`save_result`), with ``components`` every
     component beside it (:func:`write_components`)."""
     result = model.data_.decode(model.reconstruction())
